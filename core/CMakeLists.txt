@@ -1,0 +1,27 @@
+# core: infrastructure only (errors, configs, RNG streams, logging and progress,
+bml_add_module(core
+  SOURCES
+    src/error.cpp
+    src/rng.cpp
+    src/config.cpp
+    src/log.cpp
+    src/progress.cpp
+    src/files.cpp
+    src/hash.cpp
+    src/image.cpp
+    src/plot.cpp
+    src/bench.cpp
+    src/manifest.cpp
+  PUBLIC_DEPS
+    fmt::fmt
+    spdlog::spdlog
+    Eigen3::Eigen
+  PRIVATE_DEPS
+    yaml-cpp
+    nlohmann_json::nlohmann_json
+    bml_random123
+    PkgConfig::XXHASH
+    OpenSSL::Crypto
+    PkgConfig::CAIRO
+    benchmark::benchmark
+    Threads::Threads)

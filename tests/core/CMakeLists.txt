@@ -1,0 +1,8 @@
+bml_add_test(config_test.cpp LIBS bml::core)
+bml_add_test(rng_test.cpp LIBS bml::core)
+bml_add_test(files_test.cpp LIBS bml::core)
+bml_add_test(hash_test.cpp LIBS bml::core)
+bml_add_test(image_test.cpp LIBS bml::core)
+bml_add_test(bench_test.cpp LIBS bml::core nlohmann_json::nlohmann_json)
+bml_add_test(manifest_test.cpp LIBS bml::core)
+bml_add_test(progress_test.cpp LIBS bml::core)
