@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  g++ cmake ninja-build pkg-config ccache clang-format clang-tidy
+  g++ cmake ninja-build pkg-config ccache clang-format clang-tidy clang libclang-rt-14-dev
   # simulation, ray casting, geometry and file formats
   libmujoco-dev libembree-dev libeigen3-dev libassimp-dev libopenexr-dev libpcl-dev libzip-dev
   # networks; OpenBLAS with pthreads, or LibTorch falls back to reference BLAS (~30x slower)

@@ -10,12 +10,15 @@ namespace {
 
 using Philox = r123::Philox4x32_R<10>;
 
-uint32_t draw(const uint32_t key_words[2], uint64_t sequence, uint64_t k) {
-  const uint64_t block = k >> 2;
+Philox::ctr_type block_of(const uint32_t key_words[2], uint64_t sequence, uint64_t block) {
   Philox::ctr_type ctr = {{static_cast<uint32_t>(sequence), static_cast<uint32_t>(sequence >> 32),
                            static_cast<uint32_t>(block), static_cast<uint32_t>(block >> 32)}};
   Philox::key_type key = {{key_words[0], key_words[1]}};
-  return Philox()(ctr, key)[k & 3];
+  return Philox()(ctr, key);
+}
+
+uint32_t draw(const uint32_t key_words[2], uint64_t sequence, uint64_t k) {
+  return block_of(key_words, sequence, k >> 2)[k & 3];
 }
 
 double to_unit(uint32_t hi, uint32_t lo) {
@@ -54,7 +57,16 @@ double Stream::uniform_at(uint64_t k) const {
   return to_unit(bits_at(2 * k), bits_at(2 * k + 1));
 }
 
-uint32_t Stream::next_u32() { return bits_at(cursor_++); }
+uint32_t Stream::next_u32() {
+  // Sequential draws reuse the current Philox block (4 words per evaluation).
+  const uint64_t block = cursor_ >> 2;
+  if (block != cached_block_) {
+    const auto words = block_of(key_, sequence_, block);
+    for (int i = 0; i < 4; ++i) cache_[i] = words[i];
+    cached_block_ = block;
+  }
+  return cache_[cursor_++ & 3];
+}
 
 uint64_t Stream::next_u64() {
   const uint64_t hi = next_u32();

@@ -1,8 +1,11 @@
 #include "bml/core/files.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include "bml/core/error.hpp"
 #include "bml/testsupport/shared_data.hpp"
@@ -28,17 +31,27 @@ TEST(Files, AtomicWriteIntoMissingDirectoryFailsCleanly) {
   EXPECT_THROW(bml::write_file_atomic(dir / "no" / "a.txt", "x"), bml::RuntimeError);
 }
 
-TEST(Files, AtomicWriteInReadOnlyDirectoryNamesTheFile) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root ignores directory permissions";
+TEST(Files, AtomicWriteThatRunsOutOfSpaceLeavesNothing) {
+  // A file-size limit makes write() fail the way a full disk does, even as root.
   const auto dir = bml::test::scratch_dir();
-  ::chmod(dir.c_str(), 0555);
+  bml::write_file_atomic(dir / "a.txt", "old");
+  struct rlimit old_limit {};
+  ::getrlimit(RLIMIT_FSIZE, &old_limit);
+  auto* old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old_limit;
+  small.rlim_cur = 1024;
+  ::setrlimit(RLIMIT_FSIZE, &small);
+  std::string message;
   try {
-    bml::write_file_atomic(dir / "a.txt", "x");
-    FAIL();
+    bml::write_file_atomic(dir / "a.txt", std::string(64 * 1024, 'x'));
   } catch (const bml::RuntimeError& e) {
-    EXPECT_NE(std::string(e.what()).find("a.txt"), std::string::npos);
+    message = e.what();
   }
-  ::chmod(dir.c_str(), 0755);
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_NE(message.find("a.txt: write failed"), std::string::npos) << message;
+  EXPECT_EQ(bml::read_file(dir / "a.txt"), "old");
+  EXPECT_EQ(count_entries(dir), 1u);
 }
 
 TEST(Files, AtomicFileIsInvisibleUntilCommitted) {

@@ -52,6 +52,8 @@ class Stream {
   std::string name_;
   uint32_t key_[2];
   uint64_t cursor_ = 0;
+  uint64_t cached_block_ = UINT64_MAX;
+  uint32_t cache_[4] = {};
 };
 
 // XXH64 of bytes with a seed; the stable hash behind stream keys.

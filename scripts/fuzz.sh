@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (ASan + UBSan) in build-fuzz/ and runs
+# each on a working copy of its seed corpus (tests/fuzz/corpus/<target>).
+#   scripts/fuzz.sh [SECONDS] [TARGET...]     default: 60 s, every target
+# Exits non-zero on the first crash, leak or sanitizer report (the reproducer
+# is left in build-fuzz/artifacts/).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+seconds="${1:-60}"
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(config npy bvh calibration)
+build="$root/build-fuzz"
+
+bash "$root/scripts/install-deps.sh"
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DBML_FUZZ=ON -DBML_BUILD_TESTS=OFF -DBML_MODULES="core;bodies;sensors" >/dev/null
+fi
+cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+
+mkdir -p "$build/artifacts"
+for t in "${targets[@]}"; do
+  work="$build/corpus/$t"
+  mkdir -p "$work"
+  cp -n "$root/tests/fuzz/corpus/$t/"* "$work/" 2>/dev/null || true
+  echo "fuzz $t: ${seconds}s"
+  "$build/tests/fuzz/fuzz_$t" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -max_len=65536 -artifact_prefix="$build/artifacts/$t-" -print_final_stats=1 2>&1 |
+    grep -E "^(stat::|#[0-9]+ +DONE|==[0-9]+==ERROR|SUMMARY)" || true
+  [ "${PIPESTATUS[0]}" -eq 0 ] || { echo "fuzz $t: FAILED (see $build/artifacts)"; exit 1; }
+done
