@@ -1,4 +1,5 @@
 # core: infrastructure only (errors, configs, RNG streams, logging and progress,
+# atomic files, hashing, images, npy/npz, benchmarks). No domain code.
 bml_add_module(core
   SOURCES
     src/error.cpp
@@ -12,6 +13,7 @@ bml_add_module(core
     src/plot.cpp
     src/bench.cpp
     src/manifest.cpp
+    src/npy.cpp
   PUBLIC_DEPS
     fmt::fmt
     spdlog::spdlog
@@ -24,4 +26,5 @@ bml_add_module(core
     OpenSSL::Crypto
     PkgConfig::CAIRO
     benchmark::benchmark
+    libzip::zip
     Threads::Threads)

@@ -1,9 +1,25 @@
 # eval: metrics, sweeps and reports (library, as [E] lands) and the bmlicap CLI.
 # The CLI is one file per subcommand in cli/; each file registers itself
 # (BML_CLI_COMMAND), so adding a subcommand is adding a file.
+bml_add_module(eval
+  SOURCES
+    src/metrics.cpp
+    src/evaluate.cpp
+    src/pipeline.cpp
+    src/motion_input.cpp
+    src/stage_representation_study.cpp
+    src/stage_generate.cpp
+  PUBLIC_DEPS
+    bml::core
+    bml::capture
+    bml::sim
+  PRIVATE_DEPS
+    bml::bodies
+    nlohmann_json::nlohmann_json)
+
 file(GLOB BML_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(bmlicap ${BML_CLI_SOURCES})
-target_link_libraries(bmlicap PRIVATE bml::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json)
+target_link_libraries(bmlicap PRIVATE bml::core CLI11::CLI11 TBB::tbb nlohmann_json::nlohmann_json mujoco::mujoco)
 # Every module library that is part of this build; the CLI sits on top of all of them.
 foreach(lib bml_bodies bml_bodies_torch bml_sensors bml_scenes bml_dataset bml_sim bml_capture
             bml_capture_torch bml_eval)

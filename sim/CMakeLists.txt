@@ -13,3 +13,19 @@ bml_add_module(dataset DIR ${CMAKE_CURRENT_SOURCE_DIR}/dataset
   PRIVATE_DEPS
     bml_pcl
     OpenEXR::OpenEXR)
+
+bml_add_module(sim
+  SOURCES
+    src/world.cpp
+    src/occlusion_meter.cpp
+    src/generator.cpp
+  PUBLIC_DEPS
+    bml::core
+    bml::scenes
+    bml::sensors
+    bml::bodies
+    bml::dataset
+  PRIVATE_DEPS
+    mujoco::mujoco
+    TBB::tbb
+    nlohmann_json::nlohmann_json)

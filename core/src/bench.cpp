@@ -27,13 +27,16 @@ class Capture : public benchmark::BenchmarkReporter {
 }  // namespace
 
 void Report::add(std::string name, double value, std::string unit, std::string note) {
-  figures_.push_back(Figure{std::move(name), value, std::move(unit), {}, std::nullopt, std::nullopt, std::move(note)});
+  figures_.push_back(
+      Figure{std::move(name), value, std::move(unit), {}, std::nullopt, std::nullopt, std::move(note)});
 }
 
 void Report::compare(std::string name, double value, std::string reference_name, double reference,
                      std::string unit, bool higher_is_better, std::string note) {
-  Figure f{std::move(name), value, std::move(unit), std::move(reference_name), reference, std::nullopt, std::move(note)};
-  if (higher_is_better ? reference > 0 : value > 0) f.ratio = higher_is_better ? value / reference : reference / value;
+  Figure f{std::move(name), value,        std::move(unit), std::move(reference_name),
+           reference,       std::nullopt, std::move(note)};
+  if (higher_is_better ? reference > 0 : value > 0)
+    f.ratio = higher_is_better ? value / reference : reference / value;
   figures_.push_back(std::move(f));
 }
 
@@ -68,9 +71,13 @@ void Report::write_json(const std::filesystem::path& path) const {
 double seconds_per_call(const std::string& name, const std::function<void()>& fn, double min_time_s,
                         int repeats) {
   benchmark::ClearRegisteredBenchmarks();
-  benchmark::RegisterBenchmark(name.c_str(), [&fn](benchmark::State& st) {
-    for (auto _ : st) fn();
-  })->MinTime(min_time_s)->Repetitions(std::max(1, repeats))->UseRealTime();
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [&fn](benchmark::State& st) {
+                                 for (auto _ : st) fn();
+                               })
+      ->MinTime(min_time_s)
+      ->Repetitions(std::max(1, repeats))
+      ->UseRealTime();
   Capture capture;
   benchmark::RunSpecifiedBenchmarks(&capture);
   benchmark::ClearRegisteredBenchmarks();

@@ -111,19 +111,21 @@ Node load_recursive(const fs::path& file, const Location& from, std::vector<fs::
   result.loc = own.loc;
   if (const Node* defaults = own.find("defaults")) {
     std::vector<const Node*> entries;
-    if (defaults->kind == Node::Kind::Scalar) entries.push_back(defaults);
+    if (defaults->kind == Node::Kind::Scalar)
+      entries.push_back(defaults);
     else if (defaults->kind == Node::Kind::Seq)
       for (const auto& e : defaults->seq) entries.push_back(&e);
-    else throw InputError(defaults->loc, "defaults: expected a file name or a list of file names");
+    else
+      throw InputError(defaults->loc, "defaults: expected a file name or a list of file names");
     for (const Node* e : entries) {
       if (e->kind != Node::Kind::Scalar) throw InputError(e->loc, "defaults: expected a file name");
       fs::path inc = e->scalar;
       if (inc.is_relative()) inc = file.parent_path() / inc;
       merge(result, load_recursive(inc, e->loc, stack));
     }
-    own.map.erase(std::remove_if(own.map.begin(), own.map.end(),
-                                 [](const auto& kv) { return kv.first == "defaults"; }),
-                  own.map.end());
+    own.map.erase(
+        std::remove_if(own.map.begin(), own.map.end(), [](const auto& kv) { return kv.first == "defaults"; }),
+        own.map.end());
   }
   merge(result, own);
   stack.pop_back();
@@ -132,14 +134,18 @@ Node load_recursive(const fs::path& file, const Location& from, std::vector<fs::
 
 void emit(YAML::Emitter& out, const Node& n) {
   switch (n.kind) {
-    case Node::Kind::Null: out << YAML::Null; break;
+    case Node::Kind::Null:
+      out << YAML::Null;
+      break;
     case Node::Kind::Scalar:
-      if (n.quoted) out << YAML::DoubleQuoted << n.scalar;
-      else out << n.scalar;
+      if (n.quoted)
+        out << YAML::DoubleQuoted << n.scalar;
+      else
+        out << n.scalar;
       break;
     case Node::Kind::Seq: {
-      const bool flat = std::all_of(n.seq.begin(), n.seq.end(),
-                                    [](const Node& e) { return e.kind == Node::Kind::Scalar; });
+      const bool flat =
+          std::all_of(n.seq.begin(), n.seq.end(), [](const Node& e) { return e.kind == Node::Kind::Scalar; });
       if (flat) out << YAML::Flow;
       out << YAML::BeginSeq;
       for (const auto& e : n.seq) emit(out, e);
@@ -175,8 +181,10 @@ Node load_file(const fs::path& file) {
 void merge(Node& base, const Node& over) {
   if (base.kind == Node::Kind::Map && over.kind == Node::Kind::Map) {
     for (const auto& [k, v] : over.map) {
-      if (Node* existing = base.find(k)) merge(*existing, v);
-      else base.map.emplace_back(k, v);
+      if (Node* existing = base.find(k))
+        merge(*existing, v);
+      else
+        base.map.emplace_back(k, v);
     }
     return;
   }
@@ -186,8 +194,7 @@ void merge(Node& base, const Node& over) {
 void apply_override(Node& root, std::string_view assignment) {
   const Location where{"--set " + std::string(assignment)};
   const size_t eq = assignment.find('=');
-  if (eq == std::string_view::npos || eq == 0)
-    throw InputError(where, "expected key.path=value");
+  if (eq == std::string_view::npos || eq == 0) throw InputError(where, "expected key.path=value");
   const std::string path(assignment.substr(0, eq));
   Node value = parse(std::string(assignment.substr(eq + 1)), where.file);
   // Every node of the override carries the command-line location.
@@ -215,12 +222,18 @@ void apply_override(Node& root, std::string_view assignment) {
       if (ec != std::errc() || p != part.data() + part.size() || idx >= cur->seq.size())
         throw InputError(where, "'" + part + "' is not an index of the list (size " +
                                     std::to_string(cur->seq.size()) + ")");
-      if (last) { cur->seq[idx] = value; return; }
+      if (last) {
+        cur->seq[idx] = value;
+        return;
+      }
       cur = &cur->seq[idx];
     } else {
       if (cur->kind != Node::Kind::Map && cur->kind != Node::Kind::Null)
         throw InputError(where, "'" + part + "' is inside a value that is not a map");
-      if (last) { cur->set(part, value); return; }
+      if (last) {
+        cur->set(part, value);
+        return;
+      }
       Node* next = cur->find(part);
       if (!next) {
         Node fresh;
@@ -265,20 +278,26 @@ std::string join_path(const std::string& base, std::string_view key) {
 
 const char* kind_name(Node::Kind k) {
   switch (k) {
-    case Node::Kind::Null: return "nothing";
-    case Node::Kind::Scalar: return "a value";
-    case Node::Kind::Map: return "a map";
-    case Node::Kind::Seq: return "a list";
+    case Node::Kind::Null:
+      return "nothing";
+    case Node::Kind::Scalar:
+      return "a value";
+    case Node::Kind::Map:
+      return "a map";
+    case Node::Kind::Seq:
+      return "a list";
   }
   return "?";
 }
 
-std::string fmt_double(double v) { return fmt::format("{}", v); }
+std::string fmt_double(double v) {
+  return fmt::format("{}", v);
+}
 
 // True when YAML would read the plain scalar as a bool, null or number.
 bool reads_as_non_string(const std::string& t) {
-  if (t.empty() || t == "true" || t == "false" || t == "True" || t == "False" || t == "null" ||
-      t == "~" || t == "yes" || t == "no")
+  if (t.empty() || t == "true" || t == "false" || t == "True" || t == "False" || t == "null" || t == "~" ||
+      t == "yes" || t == "no")
     return true;
   char* end = nullptr;
   std::strtod(t.c_str(), &end);
@@ -302,37 +321,45 @@ class Reader final : public Visitor {
 
   void field(std::string_view key, bool& v, const Spec& s) override {
     if (const Node* n = scalar(key, s, "true or false")) {
-      if (n->scalar == "true" || n->scalar == "True") v = true;
-      else if (n->scalar == "false" || n->scalar == "False") v = false;
-      else bad(*n, key, "expected true or false, got '" + n->scalar + "'");
+      if (n->scalar == "true" || n->scalar == "True")
+        v = true;
+      else if (n->scalar == "false" || n->scalar == "False")
+        v = false;
+      else
+        bad(*n, key, "expected true or false, got '" + n->scalar + "'");
     }
   }
   void field(std::string_view key, int& v, const Spec& s) override {
     int64_t wide = v;
     if (integer(key, s, wide)) {
-      if (wide < INT32_MIN || wide > INT32_MAX) bad(*last_, key, "integer out of range");
-      else v = static_cast<int>(wide);
+      if (wide < INT32_MIN || wide > INT32_MAX)
+        bad(*last_, key, "integer out of range");
+      else
+        v = static_cast<int>(wide);
     }
   }
   void field(std::string_view key, int64_t& v, const Spec& s) override { integer(key, s, v); }
   void field(std::string_view key, uint64_t& v, const Spec& s) override {
     if (const Node* n = scalar(key, s, "a non-negative integer")) {
       uint64_t out = 0;
-      if (!parse_uint(n->scalar, out)) bad(*n, key, "expected a non-negative integer, got '" + n->scalar + "'");
-      else if (check_range(*n, key, s, static_cast<double>(out))) v = out;
+      if (!parse_uint(n->scalar, out))
+        bad(*n, key, "expected a non-negative integer, got '" + n->scalar + "'");
+      else if (check_range(*n, key, s, static_cast<double>(out)))
+        v = out;
     }
   }
   void field(std::string_view key, double& v, const Spec& s) override {
     if (const Node* n = scalar(key, s, "a number")) {
       double out = 0;
-      if (!parse_double(n->scalar, out)) bad(*n, key, "expected a number, got '" + n->scalar + "'");
-      else if (check_range(*n, key, s, out)) v = out;
+      if (!parse_double(n->scalar, out))
+        bad(*n, key, "expected a number, got '" + n->scalar + "'");
+      else if (check_range(*n, key, s, out))
+        v = out;
     }
   }
   void field(std::string_view key, std::string& v, const Spec& s) override {
     if (const Node* n = scalar(key, s, "a string")) {
-      if (!s.choices.empty() &&
-          std::find(s.choices.begin(), s.choices.end(), n->scalar) == s.choices.end()) {
+      if (!s.choices.empty() && std::find(s.choices.begin(), s.choices.end(), n->scalar) == s.choices.end()) {
         std::string list;
         for (const auto& c : s.choices) list += (list.empty() ? "" : ", ") + c;
         bad(*n, key, "'" + n->scalar + "' is not one of: " + list);
@@ -354,20 +381,25 @@ class Reader final : public Visitor {
     }
   }
   void field(std::string_view key, std::vector<double>& v, const Spec& s) override {
-    numbers(key, s, v, [&](const Node& e, double& out) { return parse_double(e.scalar, out); }, "numbers");
+    numbers(
+        key, s, v, [&](const Node& e, double& out) { return parse_double(e.scalar, out); }, "numbers");
   }
   void field(std::string_view key, std::vector<int>& v, const Spec& s) override {
-    numbers(key, s, v, [&](const Node& e, int& out) {
-      int64_t w = 0;
-      if (!parse_int(e.scalar, w) || w < INT32_MIN || w > INT32_MAX) return false;
-      out = static_cast<int>(w);
-      return true;
-    }, "integers");
+    numbers(
+        key, s, v,
+        [&](const Node& e, int& out) {
+          int64_t w = 0;
+          if (!parse_int(e.scalar, w) || w < INT32_MIN || w > INT32_MAX) return false;
+          out = static_cast<int>(w);
+          return true;
+        },
+        "integers");
   }
   void field(std::string_view key, std::vector<std::string>& v, const Spec& s) override {
     const Node* n = child(key, s);
     if (!n) return;
-    if (n->kind != Node::Kind::Seq) return bad(*n, key, std::string("expected a list of strings, got ") + kind_name(n->kind));
+    if (n->kind != Node::Kind::Seq)
+      return bad(*n, key, std::string("expected a list of strings, got ") + kind_name(n->kind));
     std::vector<std::string> out;
     for (const auto& e : n->seq) {
       if (e.kind != Node::Kind::Scalar) return bad(e, key, "expected a string in the list");
@@ -385,7 +417,8 @@ class Reader final : public Visitor {
       bad(*n, key, std::string("expected a map, got ") + kind_name(n->kind));
       n = nullptr;
     }
-    frames_.push_back(Frame{n && n->kind == Node::Kind::Map ? n : nullptr, join_path(top().path, key), {}, {}});
+    frames_.push_back(
+        Frame{n && n->kind == Node::Kind::Map ? n : nullptr, join_path(top().path, key), {}, {}});
     return true;
   }
   void end_section() override {
@@ -447,10 +480,8 @@ class Reader final : public Visitor {
     f.known.emplace_back(key);
     const Node* n = f.node ? f.node->find(key) : nullptr;
     if (n) f.used.insert(std::string(key));
-    if (!n && s.required) {
-      const Location loc = f.node ? f.node->loc : Location{};
-      fail(loc, join_path(f.path, key), "missing required key");
-    }
+    // A required key must be written in its section when the section itself is written.
+    if (!n && s.required && f.node) fail(f.node->loc, join_path(f.path, key), "missing required key");
     last_ = n;
     return n;
   }
@@ -508,7 +539,8 @@ class Reader final : public Visitor {
   void numbers(std::string_view key, const Spec& s, std::vector<E>& v, Parse parse, const char* what) {
     const Node* n = child(key, s);
     if (!n) return;
-    if (n->kind != Node::Kind::Seq) return bad(*n, key, std::string("expected a list of ") + what + ", got " + kind_name(n->kind));
+    if (n->kind != Node::Kind::Seq)
+      return bad(*n, key, std::string("expected a list of ") + what + ", got " + kind_name(n->kind));
     std::vector<E> out;
     for (const auto& e : n->seq) {
       E x{};
@@ -528,7 +560,10 @@ class Reader final : public Visitor {
       size_t best = 3;
       for (const auto& cand : f.known) {
         const size_t d = edit_distance(k, cand);
-        if (d < best) { best = d; hint = cand; }
+        if (d < best) {
+          best = d;
+          hint = cand;
+        }
       }
       // Unknown keys are reported where the key was written.
       fail(v.key_loc.line > 0 ? v.key_loc : v.loc, join_path(f.path, k),
@@ -609,14 +644,28 @@ class Describer final : public Visitor {
  public:
   explicit Describer(std::string& out) : out_(out) {}
 
-  void field(std::string_view key, bool& v, const Spec& s) override { line(key, "bool", v ? "true" : "false", s); }
+  void field(std::string_view key, bool& v, const Spec& s) override {
+    line(key, "bool", v ? "true" : "false", s);
+  }
   void field(std::string_view key, int& v, const Spec& s) override { line(key, "int", std::to_string(v), s); }
-  void field(std::string_view key, int64_t& v, const Spec& s) override { line(key, "int", std::to_string(v), s); }
-  void field(std::string_view key, uint64_t& v, const Spec& s) override { line(key, "uint", std::to_string(v), s); }
-  void field(std::string_view key, double& v, const Spec& s) override { line(key, "number", fmt_double(v), s); }
-  void field(std::string_view key, std::string& v, const Spec& s) override { line(key, "string", "'" + v + "'", s); }
-  void field(std::string_view key, FilePath& v, const Spec& s) override { line(key, "path", "'" + v.text + "'", s); }
-  void field(std::string_view key, std::vector<double>& v, const Spec& s) override { line(key, "[number]", list(v, fmt_double), s); }
+  void field(std::string_view key, int64_t& v, const Spec& s) override {
+    line(key, "int", std::to_string(v), s);
+  }
+  void field(std::string_view key, uint64_t& v, const Spec& s) override {
+    line(key, "uint", std::to_string(v), s);
+  }
+  void field(std::string_view key, double& v, const Spec& s) override {
+    line(key, "number", fmt_double(v), s);
+  }
+  void field(std::string_view key, std::string& v, const Spec& s) override {
+    line(key, "string", "'" + v + "'", s);
+  }
+  void field(std::string_view key, FilePath& v, const Spec& s) override {
+    line(key, "path", "'" + v.text + "'", s);
+  }
+  void field(std::string_view key, std::vector<double>& v, const Spec& s) override {
+    line(key, "[number]", list(v, fmt_double), s);
+  }
   void field(std::string_view key, std::vector<int>& v, const Spec& s) override {
     line(key, "[int]", list(v, [](int x) { return std::to_string(x); }), s);
   }
@@ -675,9 +724,15 @@ class Describer final : public Visitor {
 std::unique_ptr<Visitor> make_reader(const Node& root, std::vector<std::string>& errors) {
   return std::make_unique<Reader>(root, errors);
 }
-std::unique_ptr<Visitor> make_writer(Node& out) { return std::make_unique<Writer>(out); }
-std::unique_ptr<Visitor> make_describer(std::string& out) { return std::make_unique<Describer>(out); }
-void finish_reader(Visitor& reader) { static_cast<Reader&>(reader).finish(); }
+std::unique_ptr<Visitor> make_writer(Node& out) {
+  return std::make_unique<Writer>(out);
+}
+std::unique_ptr<Visitor> make_describer(std::string& out) {
+  return std::make_unique<Describer>(out);
+}
+void finish_reader(Visitor& reader) {
+  static_cast<Reader&>(reader).finish();
+}
 
 void throw_if_errors(const std::vector<std::string>& errors) {
   if (errors.empty()) return;

@@ -104,7 +104,8 @@ void AtomicFile::commit() {
 OutputDir::OutputDir(fs::path dir, ExistingOutput mode) : dir_(std::move(dir)) {
   std::error_code ec;
   if (fs::exists(dir_, ec)) {
-    if (!fs::is_directory(dir_, ec)) throw InputError(dir_.string() + ": output path exists and is not a directory");
+    if (!fs::is_directory(dir_, ec))
+      throw InputError(dir_.string() + ": output path exists and is not a directory");
     const bool empty = fs::is_empty(dir_, ec);
     if (!empty && mode == ExistingOutput::kRefuse)
       throw InputError(dir_.string() + ": output directory is not empty (use --resume or --force)");

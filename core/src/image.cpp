@@ -24,16 +24,22 @@ struct Canvas::Impl {
 Rgb colormap(double t) {
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0);
   // Polynomial fit of Google's turbo colour map.
-  const double r = 0.13572138 + t * (4.61539260 + t * (-42.66032258 + t * (132.13108234 + t * (-152.94239396 + t * 59.28637943))));
-  const double g = 0.09140261 + t * (2.19418839 + t * (4.84296658 + t * (-14.18503333 + t * (4.27729857 + t * 2.82956604))));
-  const double b = 0.10667330 + t * (12.64194608 + t * (-60.58204836 + t * (110.36276771 + t * (-89.90310912 + t * 27.34824973))));
+  const double r =
+      0.13572138 +
+      t * (4.61539260 + t * (-42.66032258 + t * (132.13108234 + t * (-152.94239396 + t * 59.28637943))));
+  const double g =
+      0.09140261 +
+      t * (2.19418839 + t * (4.84296658 + t * (-14.18503333 + t * (4.27729857 + t * 2.82956604))));
+  const double b =
+      0.10667330 +
+      t * (12.64194608 + t * (-60.58204836 + t * (110.36276771 + t * (-89.90310912 + t * 27.34824973))));
   auto q = [](double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 1.0) * 255.0 + 0.5); };
   return {q(r), q(g), q(b)};
 }
 
 Rgb label_color(int label) {
-  static const Rgb table[] = {{150, 150, 150}, {228, 26, 28},  {55, 126, 184}, {77, 175, 74},
-                              {152, 78, 163},  {255, 127, 0},  {166, 86, 40},  {247, 129, 191},
+  static const Rgb table[] = {{150, 150, 150}, {228, 26, 28},  {55, 126, 184},  {77, 175, 74},
+                              {152, 78, 163},  {255, 127, 0},  {166, 86, 40},   {247, 129, 191},
                               {0, 170, 170},   {200, 200, 40}, {100, 100, 255}, {40, 40, 40}};
   if (label <= 0) return table[0];
   return table[1 + (label - 1) % 11];
@@ -52,8 +58,12 @@ Canvas::~Canvas() = default;
 Canvas::Canvas(Canvas&&) noexcept = default;
 Canvas& Canvas::operator=(Canvas&&) noexcept = default;
 
-int Canvas::width() const { return cairo_image_surface_get_width(impl_->surface); }
-int Canvas::height() const { return cairo_image_surface_get_height(impl_->surface); }
+int Canvas::width() const {
+  return cairo_image_surface_get_width(impl_->surface);
+}
+int Canvas::height() const {
+  return cairo_image_surface_get_height(impl_->surface);
+}
 
 void Canvas::pixel(int x, int y, Rgb c) {
   if (x < 0 || y < 0 || x >= width() || y >= height()) return;
@@ -96,16 +106,20 @@ void Canvas::polyline(const std::vector<double>& xs, const std::vector<double>& 
 void Canvas::rect(double x, double y, double w, double h, Rgb c, bool fill) {
   impl_->color(c);
   cairo_rectangle(impl_->cr, x, y, w, h);
-  if (fill) cairo_fill(impl_->cr);
-  else cairo_stroke(impl_->cr);
+  if (fill)
+    cairo_fill(impl_->cr);
+  else
+    cairo_stroke(impl_->cr);
 }
 
 void Canvas::circle(double x, double y, double radius, Rgb c, bool fill) {
   impl_->color(c);
   cairo_new_sub_path(impl_->cr);
   cairo_arc(impl_->cr, x, y, radius, 0, 2 * M_PI);
-  if (fill) cairo_fill(impl_->cr);
-  else cairo_stroke(impl_->cr);
+  if (fill)
+    cairo_fill(impl_->cr);
+  else
+    cairo_stroke(impl_->cr);
 }
 
 void Canvas::text(double x, double y, const std::string& s, Rgb c, double size) {

@@ -26,7 +26,8 @@ void Manifest::write(const fs::path& dir) const {
   j["format_version"] = format_version;
   j["metadata"] = json::parse(metadata_json);
   j["files"] = json::array();
-  for (const auto& f : files) j["files"].push_back({{"path", f.path}, {"sha256", f.sha256}, {"bytes", f.bytes}});
+  for (const auto& f : files)
+    j["files"].push_back({{"path", f.path}, {"sha256", f.sha256}, {"bytes", f.bytes}});
   write_file_atomic(dir / "manifest.json", j.dump(1) + "\n");
 }
 
@@ -44,7 +45,8 @@ Manifest Manifest::read(const fs::path& dir) {
     m.format_version = j.at("format_version").get<int>();
     if (j.contains("metadata")) m.metadata_json = j["metadata"].dump();
     for (const auto& f : j.at("files")) {
-      ManifestEntry e{f.at("path").get<std::string>(), f.at("sha256").get<std::string>(), f.at("bytes").get<uint64_t>()};
+      ManifestEntry e{f.at("path").get<std::string>(), f.at("sha256").get<std::string>(),
+                      f.at("bytes").get<uint64_t>()};
       if (e.path.empty() || fs::path(e.path).is_absolute() || e.path.find("..") != std::string::npos)
         throw InputError(file.string() + ": files: path '" + e.path + "' leaves the directory");
       m.files.push_back(std::move(e));

@@ -26,7 +26,9 @@ Progress::Progress(std::string label, uint64_t total, std::string unit)
   start_ = last_draw_ = std::chrono::steady_clock::now();
 }
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::advance(uint64_t n) {
   done_ += n;
@@ -55,7 +57,8 @@ void Progress::draw(bool final) {
   const uint64_t done = done_.load();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   const double eta = (total_ > done && rate > 0) ? (total_ - done) / rate : 0.0;
-  std::string counts = total_ ? fmt::format("{}/{} {}", done, total_, unit_) : fmt::format("{} {}", done, unit_);
+  std::string counts =
+      total_ ? fmt::format("{}/{} {}", done, total_, unit_) : fmt::format("{} {}", done, unit_);
   std::string tail = fmt::format("{:.1f} {}/s, {} elapsed{}", rate, unit_, clock_text(elapsed),
                                  final ? "" : ", ETA " + clock_text(eta));
   if (!status_.empty()) tail += ", " + status_;

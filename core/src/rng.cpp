@@ -51,7 +51,9 @@ Stream Stream::sub(uint64_t index) const {
   return s;
 }
 
-uint32_t Stream::bits_at(uint64_t k) const { return draw(key_, sequence_, k); }
+uint32_t Stream::bits_at(uint64_t k) const {
+  return draw(key_, sequence_, k);
+}
 
 double Stream::uniform_at(uint64_t k) const {
   return to_unit(bits_at(2 * k), bits_at(2 * k + 1));
@@ -78,7 +80,9 @@ double Stream::uniform() {
   return to_unit(hi, next_u32());
 }
 
-double Stream::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+double Stream::uniform(double lo, double hi) {
+  return lo + (hi - lo) * uniform();
+}
 
 uint64_t Stream::below(uint64_t n) {
   // Rejection on the top multiple of n keeps the result unbiased.

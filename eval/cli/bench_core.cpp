@@ -46,7 +46,8 @@ void run(bml::bench::Report& report) {
 }
 
 void setup(CLI::App& bench) {
-  bml::cli::add_bench_suite(bench, "core", "Infrastructure: RNG stream throughput (vs std::mt19937_64), SHA-256", run);
+  bml::cli::add_bench_suite(bench, "core",
+                            "Infrastructure: RNG stream throughput (vs std::mt19937_64), SHA-256", run);
 }
 
 BML_CLI_COMMAND("bench", 0, setup);

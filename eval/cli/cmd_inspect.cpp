@@ -4,7 +4,8 @@
 namespace {
 
 void setup(CLI::App& app) {
-  CLI::App* inspect = app.add_subcommand("inspect", "Render or print what the tool would use, for a person to check");
+  CLI::App* inspect =
+      app.add_subcommand("inspect", "Render or print what the tool would use, for a person to check");
   inspect->require_subcommand(1);
 }
 

@@ -3,7 +3,6 @@
 // registers a setup function that adds its subcommand to a parent command
 // ("" = top level, "inspect", "bench"); `order` sorts --help listings.
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 

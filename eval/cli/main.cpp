@@ -67,7 +67,9 @@ CLI::App* add_bench_suite(CLI::App& bench, const std::string& name, const std::s
   return sub;
 }
 
-int thread_count() { return g_threads; }
+int thread_count() {
+  return g_threads;
+}
 
 }  // namespace bml::cli
 
@@ -78,7 +80,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("bmlicap 0.1.0"));
   std::string level = "info";
-  app.add_option("--log-level", level, "Log level: trace, debug, info, warn, error, off")->capture_default_str();
+  app.add_option("--log-level", level, "Log level: trace, debug, info, warn, error, off")
+      ->capture_default_str();
   bml::cli::g_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--threads", bml::cli::g_threads, "Worker threads for every parallel stage")
       ->check(CLI::Range(1, 1024))

@@ -28,9 +28,12 @@ TEST(Bench, ReportWritesEveryFigureAsJson) {
 
 TEST(Bench, SecondsPerCallMeasuresWork) {
   volatile double sink = 0;
-  const double t = bml::bench::seconds_per_call("spin", [&] {
-    for (int i = 0; i < 1000; ++i) sink = sink + i;
-  }, 0.01, 1);
+  const double t = bml::bench::seconds_per_call(
+      "spin",
+      [&] {
+        for (int i = 0; i < 1000; ++i) sink = sink + i;
+      },
+      0.01, 1);
   EXPECT_GT(t, 0.0);
   EXPECT_LT(t, 1.0);
 }

@@ -48,7 +48,8 @@ struct Config {
   }
 };
 
-std::filesystem::path write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+std::filesystem::path write(const std::filesystem::path& dir, const std::string& name,
+                            const std::string& text) {
   std::ofstream(dir / name) << text;
   return dir / name;
 }
@@ -138,9 +139,11 @@ TEST(Config, IncludeErrorsPointIntoTheIncludedFile) {
   write(dir, "base.yaml", "colums: 512\n");
   const auto f = write(dir, "top.yaml", "defaults: base.yaml\n");
   const std::string err = load_error(f);
-  EXPECT_NE(err.find("base.yaml:1:1: colums: unknown key (did you mean 'columns'?)"), std::string::npos) << err;
+  EXPECT_NE(err.find("base.yaml:1:1: colums: unknown key (did you mean 'columns'?)"), std::string::npos)
+      << err;
   const auto g = write(dir, "missing.yaml", "defaults: [nope.yaml]\n");
-  EXPECT_NE(load_error(g).find("missing.yaml:1:12: cannot open config file"), std::string::npos) << load_error(g);
+  EXPECT_NE(load_error(g).find("missing.yaml:1:12: cannot open config file"), std::string::npos)
+      << load_error(g);
   const auto h = write(dir, "cycle.yaml", "defaults: [cycle.yaml]\n");
   EXPECT_NE(load_error(h).find("include cycle"), std::string::npos);
 }

@@ -1,9 +1,9 @@
 // Fuzzes the calibration readers (Ouster JSON, Velodyne YAML, Hesai CSV): the
 // first byte picks the format, the rest is the file. Only InputError may escape.
-#include <bml/core/error.hpp>
-#include <bml/sensors/calibration.hpp>
 #include <unistd.h>
 
+#include <bml/core/error.hpp>
+#include <bml/sensors/calibration.hpp>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>

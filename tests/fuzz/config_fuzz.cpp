@@ -3,7 +3,6 @@
 #include <bml/core/config.hpp>
 #include <bml/core/error.hpp>
 #include <bml/sensors/sensor_spec.hpp>
-
 #include <cstdint>
 #include <string>
 

@@ -14,19 +14,23 @@ namespace fs = std::filesystem;
 
 void write_range_exr(const fs::path& path, const RangeImageRecord& im) {
   const size_t n = static_cast<size_t>(im.rows) * static_cast<size_t>(im.cols);
-  if (im.rows <= 0 || im.cols <= 0 || im.range.size() != n || im.intensity.size() != n || im.label.size() != n)
-    throw RuntimeError(path.string() + ": range image channels do not match " + std::to_string(im.rows) + "x" +
-                       std::to_string(im.cols));
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  if (im.rows <= 0 || im.cols <= 0 || im.range.size() != n || im.intensity.size() != n ||
+      im.label.size() != n)
+    throw RuntimeError(path.string() + ": range image channels do not match " + std::to_string(im.rows) +
+                       "x" + std::to_string(im.cols));
+  const fs::path tmp =
+      path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
   try {
     Imf::Header header(im.cols, im.rows);
     header.compression() = Imf::ZIP_COMPRESSION;
     Imf::FrameBuffer fb;
     const size_t xs = sizeof(float), ys = sizeof(float) * static_cast<size_t>(im.cols);
     for (const auto& [name, data] : {std::pair<const char*, const std::vector<float>*>{"range", &im.range},
-                                     {"intensity", &im.intensity}, {"label", &im.label}}) {
+                                     {"intensity", &im.intensity},
+                                     {"label", &im.label}}) {
       header.channels().insert(name, Imf::Channel(Imf::FLOAT));
-      fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(data->data())), xs, ys));
+      fb.insert(name,
+                Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(data->data())), xs, ys));
     }
     Imf::OutputFile file(tmp.c_str(), header);
     file.setFrameBuffer(fb);
@@ -60,7 +64,8 @@ RangeImageRecord read_range_exr(const fs::path& path) {
     const size_t xs = sizeof(float), ys = sizeof(float) * static_cast<size_t>(im.cols);
     const long origin = static_cast<long>(dw.min.x) + static_cast<long>(dw.min.y) * im.cols;
     for (auto& [name, data] : {std::pair<const char*, std::vector<float>*>{"range", &im.range},
-                               {"intensity", &im.intensity}, {"label", &im.label}}) {
+                               {"intensity", &im.intensity},
+                               {"label", &im.label}}) {
       if (!file.header().channels().findChannel(name))
         throw InputError(path.string() + ": EXR has no '" + name + "' channel");
       fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(data->data() - origin), xs, ys));

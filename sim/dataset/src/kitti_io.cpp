@@ -20,7 +20,8 @@ void write_kitti_bin(const std::filesystem::path& path, const PointCloud& cloud)
 PointCloud read_kitti_bin(const std::filesystem::path& path) {
   const std::string bytes = read_file(path);
   if (bytes.size() % 16 != 0)
-    throw InputError(path.string() + ": size " + std::to_string(bytes.size()) + " is not a multiple of 16 bytes");
+    throw InputError(path.string() + ": size " + std::to_string(bytes.size()) +
+                     " is not a multiple of 16 bytes");
   PointCloud c;
   c.resize(bytes.size() / 16);
   for (size_t i = 0; i < c.size(); ++i) {

@@ -24,7 +24,8 @@ std::vector<std::string> words(const std::string& line) {
 
 uint64_t number(const std::string& file, int line, const std::string& key, const std::string& text) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 12)
-    throw InputError(file + ": line " + std::to_string(line) + ": " + key + ": '" + text + "' is not a count");
+    throw InputError(file + ": line " + std::to_string(line) + ": " + key + ": '" + text +
+                     "' is not a count");
   return std::stoull(text);
 }
 
@@ -48,10 +49,13 @@ void check_pcd_file(const std::filesystem::path& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     auto w = words(line);
-    static const char* keys[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    static const char* keys[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                 "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     bool known = false;
     for (const char* k : keys) known |= w[0] == k;
-    if (!known) throw InputError(file + ": line " + std::to_string(n) + ": unknown header key '" + w[0].substr(0, 32) + "'");
+    if (!known)
+      throw InputError(file + ": line " + std::to_string(n) + ": unknown header key '" + w[0].substr(0, 32) +
+                       "'");
     if (h.count(w[0])) throw InputError(file + ": line " + std::to_string(n) + ": duplicate " + w[0]);
     const std::string key = w[0];
     w.erase(w.begin());
@@ -79,19 +83,23 @@ void check_pcd_file(const std::filesystem::path& path) {
       throw InputError(file + ": TYPE of field '" + fields[i] + "' must be I, U or F");
     if (type == "F" && size != 4 && size != 8)
       throw InputError(file + ": float field '" + fields[i] + "' must have SIZE 4 or 8");
-    if (count == 0 || count > 4096) throw InputError(file + ": COUNT of field '" + fields[i] + "' out of range");
+    if (count == 0 || count > 4096)
+      throw InputError(file + ": COUNT of field '" + fields[i] + "' out of range");
     point_step += size * count;
   }
 
   // Point counts must agree and stay within bounds.
-  if (h["WIDTH"].size() != 1 || h["POINTS"].size() != 1) throw InputError(file + ": WIDTH and POINTS take one value");
+  if (h["WIDTH"].size() != 1 || h["POINTS"].size() != 1)
+    throw InputError(file + ": WIDTH and POINTS take one value");
   const uint64_t width = number(file, 0, "WIDTH", h["WIDTH"][0]);
-  const uint64_t height = h.count("HEIGHT") && !h["HEIGHT"].empty() ? number(file, 0, "HEIGHT", h["HEIGHT"][0]) : 1;
+  const uint64_t height =
+      h.count("HEIGHT") && !h["HEIGHT"].empty() ? number(file, 0, "HEIGHT", h["HEIGHT"][0]) : 1;
   const uint64_t points = number(file, 0, "POINTS", h["POINTS"][0]);
   if (points > kMaxPoints || width > kMaxPoints || height > kMaxPoints)
     throw InputError(file + ": more than " + std::to_string(kMaxPoints) + " points");
   if (width * height != points)
-    throw InputError(file + ": WIDTH x HEIGHT = " + std::to_string(width * height) + " but POINTS = " + std::to_string(points));
+    throw InputError(file + ": WIDTH x HEIGHT = " + std::to_string(width * height) +
+                     " but POINTS = " + std::to_string(points));
 
   // The data section must hold what the header promises.
   if (h["DATA"].size() != 1) throw InputError(file + ": DATA takes one value");
@@ -104,14 +112,15 @@ void check_pcd_file(const std::filesystem::path& path) {
                        std::to_string(points * point_step) + " bytes)");
     return;
   }
-  if (data != "binary_compressed") throw InputError(file + ": DATA must be ascii, binary or binary_compressed");
+  if (data != "binary_compressed")
+    throw InputError(file + ": DATA must be ascii, binary or binary_compressed");
   if (points == 0) return;
   uint32_t sizes[2] = {0, 0};
   if (remaining < 8 || !in.read(reinterpret_cast<char*>(sizes), 8))
     throw InputError(file + ": truncated binary_compressed data");
   if (sizes[1] != points * point_step)
-    throw InputError(file + ": binary_compressed uncompressed size " + std::to_string(sizes[1]) + " does not match " +
-                     std::to_string(points * point_step));
+    throw InputError(file + ": binary_compressed uncompressed size " + std::to_string(sizes[1]) +
+                     " does not match " + std::to_string(points * point_step));
   if (sizes[0] > remaining - 8)
     throw InputError(file + ": truncated binary_compressed data (" + std::to_string(remaining - 8) + " of " +
                      std::to_string(sizes[0]) + " bytes)");

@@ -22,10 +22,10 @@ struct FieldSpec {
 
 // Declared order = byte order in each point (readers assume cumulative offsets).
 const FieldSpec kFields[] = {
-    {"x", pcl::PCLPointField::FLOAT32, 4},        {"y", pcl::PCLPointField::FLOAT32, 4},
-    {"z", pcl::PCLPointField::FLOAT32, 4},        {"intensity", pcl::PCLPointField::FLOAT32, 4},
-    {"ring", pcl::PCLPointField::UINT16, 2},      {"t", pcl::PCLPointField::FLOAT32, 4},
-    {"label", pcl::PCLPointField::UINT8, 1},      {"part", pcl::PCLPointField::INT16, 2},
+    {"x", pcl::PCLPointField::FLOAT32, 4},      {"y", pcl::PCLPointField::FLOAT32, 4},
+    {"z", pcl::PCLPointField::FLOAT32, 4},      {"intensity", pcl::PCLPointField::FLOAT32, 4},
+    {"ring", pcl::PCLPointField::UINT16, 2},    {"t", pcl::PCLPointField::FLOAT32, 4},
+    {"label", pcl::PCLPointField::UINT8, 1},    {"part", pcl::PCLPointField::INT16, 2},
     {"instance", pcl::PCLPointField::INT32, 4},
 };
 
@@ -38,25 +38,67 @@ void put(std::vector<uint8_t>& data, size_t at, T v) {
 double get(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, size_t point) {
   const uint8_t* p = c.data.data() + point * c.point_step + f.offset;
   switch (f.datatype) {
-    case pcl::PCLPointField::INT8: { int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: { uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::INT16: { int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-    default: return 0.0;
+    case pcl::PCLPointField::INT8: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::UINT8: {
+      uint8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::INT16: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::UINT16: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::INT32: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::UINT32: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default:
+      return 0.0;
   }
 }
 
 size_t type_size(uint8_t type) {
   switch (type) {
-    case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
-    case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
-    case pcl::PCLPointField::INT32: case pcl::PCLPointField::UINT32: case pcl::PCLPointField::FLOAT32: return 4;
-    case pcl::PCLPointField::FLOAT64: return 8;
-    default: return 0;
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32:
+      return 4;
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -96,7 +138,8 @@ void write_pcd(const fs::path& path, const PointCloud& cloud) {
   }
 
   // PCL writes to a temp name beside the target; the rename makes it appear whole.
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  const fs::path tmp =
+      path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   pcl::PCDWriter writer;
   // binary_compressed cannot hold zero points; an empty frame is written as ASCII.
@@ -135,8 +178,8 @@ PointCloud read_pcd(const fs::path& path) {
   };
   const pcl::PCLPointField *fx = field("x"), *fy = field("y"), *fz = field("z");
   if (!fx || !fy || !fz) throw InputError(path.string() + ": PCD has no x y z fields");
-  const pcl::PCLPointField *fi = field("intensity"), *fr = field("ring"), *ft = field("t"), *fl = field("label"),
-                           *fp = field("part"), *fn = field("instance");
+  const pcl::PCLPointField *fi = field("intensity"), *fr = field("ring"), *ft = field("t"),
+                           *fl = field("label"), *fp = field("part"), *fn = field("instance");
 
   PointCloud out;
   out.resize(n);

@@ -24,8 +24,8 @@ void PointCloud::validate(const std::string& origin) const {
       label.size() != n || part.size() != n || instance.size() != n)
     throw InputError(origin + ": point fields have different lengths");
   for (size_t i = 0; i < n; ++i)
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(z[i]) || !std::isfinite(intensity[i]) ||
-        !std::isfinite(t[i]))
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(z[i]) ||
+        !std::isfinite(intensity[i]) || !std::isfinite(t[i]))
       throw InputError(origin + ": point " + std::to_string(i) + ": non-finite value");
 }
 

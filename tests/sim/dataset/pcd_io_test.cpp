@@ -76,8 +76,9 @@ namespace {
 // Files PCL's own reader crashes or misreads on; every one must be refused cleanly.
 TEST(PcdIo, StrictHeaderRefusesBrokenFiles) {
   const auto dir = bml::test::scratch_dir();
-  const std::string good = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  const std::string good =
+      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
   std::ofstream(dir / "good.pcd") << good;
   EXPECT_EQ(bml::dataset::read_pcd(dir / "good.pcd").size(), 2u);
   const std::vector<std::pair<std::string, std::string>> broken = {
@@ -86,9 +87,12 @@ TEST(PcdIo, StrictHeaderRefusesBrokenFiles) {
       {"badtype", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n"},
       {"badsize", "FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n"},
       {"count", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nPOINTS 1\nDATA ascii\n1 2 3\n"},
-      {"huge", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 999999999999\nPOINTS 999999999999\nDATA binary\n"},
+      {"huge",
+       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 999999999999\nPOINTS 999999999999\nDATA binary\n"},
       {"trunc", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 100\nPOINTS 100\nDATA binary\nabc"},
-      {"ctrunc", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10\nPOINTS 10\nDATA binary_compressed\n\x10\x00\x00\x00x\x00\x00\x00ab"},
+      {"ctrunc",
+       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10\nPOINTS 10\nDATA "
+       "binary_compressed\n\x10\x00\x00\x00x\x00\x00\x00ab"},
       {"nodata", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\n"},
       {"mode", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA zip\n"},
   };

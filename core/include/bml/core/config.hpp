@@ -18,7 +18,6 @@
 // Files may list includes under `defaults:`; `--set a.b=value` overrides apply
 // on top.
 #include <bml/core/error.hpp>
-
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -69,16 +68,46 @@ struct Spec {
   bool required = false;
   bool must_exist = false;
 
-  Spec& range(double lo, double hi) { min = lo; max = hi; return *this; }
-  Spec& at_least(double lo) { min = lo; return *this; }
-  Spec& above(double lo) { min = lo; exclusive_min = true; return *this; }
-  Spec& at_most(double hi) { max = hi; return *this; }
-  Spec& one_of(std::vector<std::string> c) { choices = std::move(c); return *this; }
-  Spec& in(std::string u) { unit = std::move(u); return *this; }
-  Spec& needed() { required = true; return *this; }
-  Spec& existing() { must_exist = true; return *this; }
+  Spec& range(double lo, double hi) {
+    min = lo;
+    max = hi;
+    return *this;
+  }
+  Spec& at_least(double lo) {
+    min = lo;
+    return *this;
+  }
+  Spec& above(double lo) {
+    min = lo;
+    exclusive_min = true;
+    return *this;
+  }
+  Spec& at_most(double hi) {
+    max = hi;
+    return *this;
+  }
+  Spec& one_of(std::vector<std::string> c) {
+    choices = std::move(c);
+    return *this;
+  }
+  Spec& in(std::string u) {
+    unit = std::move(u);
+    return *this;
+  }
+  Spec& needed() {
+    required = true;
+    return *this;
+  }
+  Spec& existing() {
+    must_exist = true;
+    return *this;
+  }
 };
-inline Spec doc(std::string text) { Spec s; s.doc = std::move(text); return s; }
+inline Spec doc(std::string text) {
+  Spec s;
+  s.doc = std::move(text);
+  return s;
+}
 
 // A path written in a config: `text` as written, `resolved` relative to the
 // directory of the file that wrote it (or the working directory for --set).

@@ -1,7 +1,6 @@
 #pragma once
 // Simple line plots (axes, ticks, legend) rendered onto a Canvas.
 #include <bml/core/image.hpp>
-
 #include <string>
 #include <vector>
 
@@ -21,6 +20,7 @@ struct LinePlot {
 // Draws the plot into the rectangle (x, y, w, h) of the canvas.
 void draw_line_plot(Canvas& canvas, const LinePlot& plot, int x, int y, int w, int h);
 // Renders one plot to its own PNG.
-void write_line_plot(const std::filesystem::path& path, const LinePlot& plot, int width = 800, int height = 500);
+void write_line_plot(const std::filesystem::path& path, const LinePlot& plot, int width = 800,
+                     int height = 500);
 
 }  // namespace bml

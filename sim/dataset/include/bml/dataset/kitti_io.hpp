@@ -1,7 +1,6 @@
 #pragma once
 // KITTI velodyne .bin: float32 x, y, z, intensity per point, little-endian.
 #include <bml/dataset/point_cloud.hpp>
-
 #include <filesystem>
 
 namespace bml::dataset {

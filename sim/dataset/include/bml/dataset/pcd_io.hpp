@@ -3,7 +3,6 @@
 // x y z intensity ring t label part instance, readable by pcl_viewer,
 // CloudCompare and Open3D. Writes are atomic (temp file, then rename).
 #include <bml/dataset/point_cloud.hpp>
-
 #include <filesystem>
 
 namespace bml::dataset {

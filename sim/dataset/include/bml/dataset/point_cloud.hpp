@@ -9,7 +9,15 @@
 namespace bml::dataset {
 
 // Semantic labels written to the `label` field.
-enum class Label : uint8_t { kNone = 0, kHuman = 1, kGround = 2, kStaticOccluder = 3, kDynamicOccluder = 4, kOther = 5 };
+// Same values as the sensors module's SemanticClass.
+enum class Label : uint8_t {
+  kNone = 0,
+  kHuman = 1,
+  kGround = 2,
+  kStaticOccluder = 3,
+  kDynamicOccluder = 4,
+  kWall = 5
+};
 
 struct PointCloud {
   std::vector<float> x, y, z, intensity, t;

@@ -20,13 +20,13 @@ std::filesystem::path scratch_dir();
 
 // Resolves `rel` under the shared data root into `var`; skips (or fails in CI)
 // when it does not exist.
-#define BML_REQUIRE_SHARED(var, rel)                                                        \
-  const std::filesystem::path var = ::bml::test::shared_data_root() / (rel);               \
-  if (!std::filesystem::exists(var)) {                                                     \
-    if (::bml::test::running_in_ci()) {                                                    \
-      FAIL() << "shared data missing under CI: " << var.string();                          \
-    } else {                                                                               \
-      GTEST_SKIP() << "shared data not found: " << var.string()                            \
-                   << " (check out ../shared next to the repository to run this test)";    \
-    }                                                                                      \
+#define BML_REQUIRE_SHARED(var, rel)                                                    \
+  const std::filesystem::path var = ::bml::test::shared_data_root() / (rel);            \
+  if (!std::filesystem::exists(var)) {                                                  \
+    if (::bml::test::running_in_ci()) {                                                 \
+      FAIL() << "shared data missing under CI: " << var.string();                       \
+    } else {                                                                            \
+      GTEST_SKIP() << "shared data not found: " << var.string()                         \
+                   << " (check out ../shared next to the repository to run this test)"; \
+    }                                                                                   \
   }

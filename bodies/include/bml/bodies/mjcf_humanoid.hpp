@@ -1,0 +1,31 @@
+#pragma once
+// A MuJoCo humanoid (MJCF text) for a body and shape: one MuJoCo body per SMPL
+// joint, nested like the kinematic tree and named like skeleton.hpp, with a
+// free root joint, ball (or three hinge) joints, and per-part geoms sized from
+// the shaped mesh (capsules for limbs, neck and collars, boxes for the torso
+// parts, hands and feet, a sphere for the head); masses come from the density.
+// Coordinates are in the world frame (Z up, via frames.hpp); the humanoid
+// faces +X. Only text is produced here: bodies does not link MuJoCo.
+#include <Eigen/Core>
+#include <string>
+
+#include "bml/bodies/body_model.hpp"
+
+namespace bml::bodies {
+
+struct MjcfOptions {
+  std::string model_name = "bml_humanoid";
+  // Ball joints, or three hinges per joint (about world X, Y, Z; named <joint>_x, _y, _z).
+  bool ball_joints = true;
+  // Body density in kg/m^3 (water-like by default).
+  double density = 985.0;
+  // Lift the root so that the lowest vertex of the rest mesh touches z = 0.
+  bool stand_on_ground = true;
+  // Add a ground plane and a light, so the file is a runnable scene by itself.
+  bool with_floor = true;
+};
+
+std::string mjcf_humanoid(const BodyModel& body, const Eigen::VectorXd& beta,
+                          const MjcfOptions& options = {});
+
+}  // namespace bml::bodies

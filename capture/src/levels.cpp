@@ -1,0 +1,118 @@
+#include "bml/capture/levels.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "bml/capture/resample.hpp"
+
+namespace bml::capture {
+
+LevelBuilder::LevelBuilder(LevelSchedule schedule) : schedule_(std::move(schedule)) {
+  const auto& strides = schedule_.strides;
+  if (schedule_.frames < 2 || strides.empty()) {
+    throw std::invalid_argument("LevelSchedule: need frames >= 2 and at least one stride");
+  }
+  for (size_t l = 0; l < strides.size(); ++l) {
+    if (strides[l] < 1 || (l > 0 && strides[l] >= strides[l - 1])) {
+      throw std::invalid_argument(
+          "LevelSchedule: strides must be >= 1 and strictly decreasing "
+          "(level " +
+          std::to_string(l) + " has stride " + std::to_string(strides[l]) + ")");
+    }
+  }
+  const Eigen::VectorXd fine_knots = frame_knots(schedule_.frames);
+  for (int stride : strides) {
+    plans_.emplace_back(fine_knots, stride_anchors(schedule_.frames, stride), schedule_.tad);
+    const auto& anchors = plans_.back().anchors();
+    Eigen::VectorXd knots(anchors.size());
+    for (size_t i = 0; i < anchors.size(); ++i) knots[i] = fine_knots[anchors[i]];
+    knots_.push_back(knots);
+  }
+  for (size_t l = 0; l + 1 < knots_.size(); ++l) {
+    resample_.push_back(resample_matrix(knots_[l], knots_[l + 1]));
+  }
+}
+
+std::vector<BezierChain> LevelBuilder::chains(const Trajectory& window, TadStats* stats) const {
+  if (window.rows() != schedule_.frames) {
+    throw std::invalid_argument("LevelBuilder: window has " + std::to_string(window.rows()) +
+                                " frames, schedule expects " + std::to_string(schedule_.frames));
+  }
+  BezierChain fine = fit_natural_chain(window);
+  std::vector<BezierChain> out(plans_.size());
+  // Stride 1 is the fine chain itself; it is moved in last, after the coarser levels used it.
+  int fine_level = -1;
+  for (size_t l = 0; l < plans_.size(); ++l) {
+    if (schedule_.strides[l] == 1) {
+      fine_level = static_cast<int>(l);
+    } else {
+      out[l] = plans_[l].degrade(fine, stats);
+    }
+  }
+  if (fine_level >= 0) out[fine_level] = std::move(fine);
+  return out;
+}
+
+std::vector<Trajectory> LevelBuilder::targets(const Trajectory& window, TadStats* stats) const {
+  std::vector<Trajectory> out;
+  for (const BezierChain& chain : chains(window, stats)) {
+    out.push_back(pack_level(chain, schedule_.handles_as_offsets));
+  }
+  return out;
+}
+
+Trajectory pack_level(const BezierChain& chain, bool offsets) {
+  const int joints = joint_count(chain.anchors);
+  Trajectory packed(chain.size(), 9 * joints);
+  for (int i = 0; i < chain.size(); ++i) {
+    for (int k = 0; k < joints; ++k) {
+      const auto j = chain.anchors.row(i).segment<3>(3 * k);
+      auto out = packed.row(i).segment<9>(9 * k);
+      out.segment<3>(0) = j;
+      out.segment<3>(3) = chain.in_handles.row(i).segment<3>(3 * k);
+      out.segment<3>(6) = chain.out_handles.row(i).segment<3>(3 * k);
+      if (offsets) {
+        out.segment<3>(3) -= j;
+        out.segment<3>(6) -= j;
+      }
+    }
+  }
+  return packed;
+}
+
+BezierChain unpack_level(const Eigen::VectorXd& knots, const Trajectory& packed, bool offsets) {
+  if (packed.rows() != knots.size() || packed.cols() % 9 != 0) {
+    throw std::invalid_argument("unpack_level: " + std::to_string(packed.rows()) + "x" +
+                                std::to_string(packed.cols()) + " is not " + std::to_string(knots.size()) +
+                                " x 9K");
+  }
+  const int joints = static_cast<int>(packed.cols() / 9);
+  BezierChain chain;
+  chain.knots = knots;
+  chain.anchors.resize(knots.size(), 3 * joints);
+  chain.in_handles.resize(knots.size(), 3 * joints);
+  chain.out_handles.resize(knots.size(), 3 * joints);
+  for (int i = 0; i < chain.size(); ++i) {
+    for (int k = 0; k < joints; ++k) {
+      const auto in = packed.row(i).segment<9>(9 * k);
+      const Eigen::RowVector3d j = in.segment<3>(0);
+      const Eigen::RowVector3d base = offsets ? j : Eigen::RowVector3d(0.0, 0.0, 0.0);
+      chain.anchors.row(i).segment<3>(3 * k) = j;
+      chain.in_handles.row(i).segment<3>(3 * k) = in.segment<3>(3) + base;
+      chain.out_handles.row(i).segment<3>(3 * k) = in.segment<3>(6) + base;
+    }
+  }
+  return chain;
+}
+
+Trajectory end_handle_mask(int anchors, int joints) {
+  Trajectory mask = Trajectory::Ones(anchors, 9 * joints);
+  for (int k = 0; k < joints && anchors > 0; ++k) {
+    mask.row(0).segment<3>(9 * k + 3).setZero();
+    mask.row(anchors - 1).segment<3>(9 * k + 6).setZero();
+  }
+  return mask;
+}
+
+}  // namespace bml::capture

@@ -1,0 +1,44 @@
+// `bmlicap evaluate --pred P.npz --gt G.npz`: score external predictions.
+#include <cstdio>
+
+#include "bml/core/files.hpp"
+#include "bml/eval/evaluate.hpp"
+#include "command.hpp"
+
+namespace {
+
+struct Options {
+  std::string pred, gt, json;
+  bml::eval::MetricOptions metrics;
+};
+
+void setup(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate",
+      "Score predictions (SMPL-convention .npz with joints [T,24,3]) against ground truth: MPJPE, PA-MPJPE, "
+      "PCK, acceleration error (mm/frame^2 and m/s^2), jitter, per-joint errors, bootstrap 95% intervals");
+  cmd->add_option("--pred", o->pred, "Predictions .npz (joints [T,24,3])")->required();
+  cmd->add_option("--gt", o->gt, "Ground truth .npz in the same convention")->required();
+  cmd->add_option("--json", o->json, "Write every metric and switch as JSON to FILE");
+  cmd->add_option("--joint-set", o->metrics.joint_set, "smpl24 or smpl15")
+      ->check(CLI::IsMember({"smpl24", "smpl15"}))
+      ->capture_default_str();
+  cmd->add_option("--root-align", o->metrics.root_align, "joint0, hips_mean or none")
+      ->check(CLI::IsMember({"joint0", "hips_mean", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--fps", o->metrics.fps, "Frame rate for SI acceleration and jitter")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--bootstrap", o->metrics.bootstrap_samples, "Bootstrap resamples (0 = none)")
+      ->capture_default_str();
+  cmd->callback([o] {
+    const auto report = bml::eval::evaluate_npz(o->pred, o->gt, o->metrics);
+    std::fputs(bml::eval::metrics_text(report, o->metrics).c_str(), stdout);
+    if (!o->json.empty()) bml::write_file_atomic(o->json, bml::eval::metrics_json(report, o->metrics));
+  });
+}
+
+BML_CLI_COMMAND("", 60, setup);
+
+}  // namespace

@@ -1,0 +1,76 @@
+#pragma once
+// The config of the main job (`bmlicap run`): a `run` section naming the
+// stages, then one section per stage input. Module sections keep their own
+// schemas; this struct only composes them.
+#include <bml/core/config.hpp>
+#include <bml/sim/generator_config.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bml::eval {
+
+struct RunSection {
+  std::string name = "quickstart";
+  uint64_t seed = 20261212;
+  std::string out = "out/quickstart";
+  std::vector<std::string> stages;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("name", name, cfg::doc("name of the run, used in reports"));
+    v.field("seed", seed, cfg::doc("master seed; every output is a function of (config, seed, index)"));
+    v.field("out", out, cfg::doc("output directory (relative to the working directory; --out overrides)"));
+    v.field("stages", stages, cfg::doc("stages to run, in order (bmlicap run --list-stages)"));
+  }
+};
+
+// Where motion comes from, for the stages that need motion.
+struct MotionSpec {
+  std::string source = "synthetic";
+  cfg::FilePath file;
+  double fps = 0.0;
+  int frames = 320;
+  int clips = 8;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("source", source, cfg::doc("motion source").one_of({"synthetic", "procedural", "bvh"}));
+    v.field("file", file, cfg::doc("motion file for source: bvh").existing());
+    v.field("fps", fps, cfg::doc("resample to this rate (0 = the source's)").in("Hz").range(0, 1000));
+    v.field("frames", frames, cfg::doc("frames per synthetic or procedural clip").range(32, 100000));
+    v.field("clips", clips, cfg::doc("number of synthetic or procedural clips").range(1, 10000));
+  }
+};
+
+// The representation compression study (method doc section 13).
+struct StudySpec {
+  int window = 32;
+  std::vector<double> fractions = {0.5, 0.25, 0.125, 0.0625};
+  std::vector<std::string> representations = {"bezier_tad", "linear", "dct", "bspline"};
+
+  template <class V>
+  void visit(V& v) {
+    v.field("window", window, cfg::doc("frames per non-overlapping window").range(4, 1024));
+    v.field("fractions", fractions, cfg::doc("retained fractions r (M = ceil(r T))").range(0.001, 1));
+    v.field("representations", representations,
+            cfg::doc("representations compared: bezier_tad, linear, dct, bspline"));
+  }
+};
+
+struct RunConfig {
+  RunSection run;
+  sim::GeneratorConfig generate;
+  MotionSpec motion;
+  StudySpec representation_study;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("run", run, "the job: name, seed, output, stages");
+    v.section("generate", generate, "the synthetic dataset of the generate stage (as bmlicap generate)");
+    v.section("motion", motion, "motion input of the motion stages");
+    v.section("representation_study", representation_study, "the representation compression study");
+  }
+};
+
+}  // namespace bml::eval

@@ -1,0 +1,13 @@
+#pragma once
+// The pipeline's stages, one file each (stage_<name>.cpp).
+#include "bml/eval/pipeline.hpp"
+
+namespace bml::eval {
+
+void validate_generate(const RunConfig& config);
+void run_generate(StageContext& context);
+
+void validate_representation_study(const RunConfig& config);
+void run_representation_study(StageContext& context);
+
+}  // namespace bml::eval

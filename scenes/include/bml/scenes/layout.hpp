@@ -1,0 +1,39 @@
+#pragma once
+// A concrete, seeded arrangement of a scene for one sequence: where the sensor
+// and the subject stand, the subject's shape, and every box occluder.
+// sample_layout() is a pure function of (spec, seed, sequence index).
+#include <Eigen/Geometry>
+#include <bml/scenes/scene_spec.hpp>
+#include <bml/sensors/sensor_spec.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bml::scenes {
+
+struct Box {
+  std::string name;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();                    // extent x, y, z
+  Eigen::Isometry3d world_from_box = Eigen::Isometry3d::Identity();  // base centre
+  double reflectivity = 0.3;
+  bool dynamic = false;
+  bool controlled = false;  // placed by the occlusion controller
+};
+
+struct Layout {
+  Eigen::Isometry3d world_from_sensor = Eigen::Isometry3d::Identity();
+  // Subject placement: world_from_body = translation * yaw * body_to_world().
+  Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd beta;
+  double subject_distance_m = 0.0;
+  double subject_azimuth_rad = 0.0;
+  std::vector<Box> boxes;
+};
+
+Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, uint64_t seed,
+                     uint64_t sequence);
+
+// The box the occlusion controller sizes: between sensor and subject start, of height `height_m`.
+Box occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m);
+
+}  // namespace bml::scenes

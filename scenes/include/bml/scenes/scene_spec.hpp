@@ -1,0 +1,152 @@
+#pragma once
+// The scene section of a generator config: ground, occluders (explicit and
+// random clutter, static or physics-driven), the subject, and the ranges the
+// layout is randomised over. World frame: Z up, metres; the sensor stands at
+// the origin's xy and looks along +X at yaw 0.
+#include <bml/core/config.hpp>
+#include <string>
+#include <vector>
+
+namespace bml::scenes {
+
+// A box-shaped occluder placed explicitly (wall, pillar and box are boxes of different proportions).
+struct OccluderSpec {
+  std::string kind = "box";
+  std::vector<double> size_m = {1.0, 1.0, 1.0};
+  std::vector<double> position_m = {5.0, 0.0, 0.0};  // centre of the base
+  double yaw_deg = 0.0;
+  double reflectivity = 0.3;
+  bool dynamic = false;  // a free rigid body stepped by MuJoCo physics
+
+  template <class V>
+  void visit(V& v) {
+    v.field("kind", kind, cfg::doc("shape").one_of({"box", "wall", "pillar"}));
+    v.field("size_m", size_m, cfg::doc("extent x, y, z").in("m").above(0));
+    v.field("position_m", position_m, cfg::doc("centre of the base x, y, z").in("m"));
+    v.field("yaw_deg", yaw_deg, cfg::doc("rotation about Z").in("deg"));
+    v.field("reflectivity", reflectivity, cfg::doc("Lambertian reflectivity").range(0, 1));
+    v.field("dynamic", dynamic, cfg::doc("free rigid body moved by MuJoCo physics"));
+  }
+};
+
+// Random boxes scattered around the sensor, away from the subject.
+struct ClutterSpec {
+  int count = 20;
+  double min_radius_m = 3.0;
+  double max_radius_m = 40.0;
+  double min_size_m = 0.3;
+  double max_size_m = 2.5;
+  double dynamic_fraction = 0.2;
+  double keep_out_m = 1.5;  // no clutter this close to the subject's path
+
+  template <class V>
+  void visit(V& v) {
+    v.field("count", count, cfg::doc("number of random boxes").range(0, 1000));
+    v.field("min_radius_m", min_radius_m, cfg::doc("nearest distance from the sensor").in("m").at_least(0));
+    v.field("max_radius_m", max_radius_m, cfg::doc("farthest distance from the sensor").in("m").above(0));
+    v.field("min_size_m", min_size_m, cfg::doc("smallest box edge").in("m").above(0));
+    v.field("max_size_m", max_size_m, cfg::doc("largest box edge").in("m").above(0));
+    v.field("dynamic_fraction", dynamic_fraction, cfg::doc("fraction dropped as physics bodies").range(0, 1));
+    v.field("keep_out_m", keep_out_m, cfg::doc("clearance around the subject's path").in("m").at_least(0));
+  }
+};
+
+struct SubjectSpec {
+  std::string body = "open";
+  std::string motion = "procedural";
+  cfg::FilePath motion_file;
+  std::vector<std::string> actions;  // procedural: empty = drawn from the library
+  std::string path = "random_walk";
+  double motion_fps = 120.0;  // rate the motion is generated at (rolling shutter interpolates)
+  double min_distance_m = 3.0;
+  double max_distance_m = 30.0;
+  double reflectivity = 0.45;
+  bool random_shape = true;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("body", body, cfg::doc("'open' (procedural body), an SMPL .npz path or a MakeHuman folder"));
+    v.field("motion", motion, cfg::doc("motion source").one_of({"procedural", "bvh"}));
+    v.field("motion_file", motion_file, cfg::doc("BVH file for motion: bvh").existing());
+    v.field("actions", actions, cfg::doc("procedural actions to play (empty: drawn from the library)"));
+    v.field("path", path, cfg::doc("procedural path").one_of({"straight", "curved", "random_walk"}));
+    v.field("motion_fps", motion_fps, cfg::doc("rate the motion is sampled at").in("Hz").range(10, 1000));
+    v.field("min_distance_m", min_distance_m,
+            cfg::doc("nearest start distance from the sensor").in("m").range(0.5, 200));
+    v.field("max_distance_m", max_distance_m,
+            cfg::doc("farthest start distance from the sensor").in("m").range(0.5, 200));
+    v.field("reflectivity", reflectivity, cfg::doc("skin/clothing reflectivity").range(0, 1));
+    v.field("random_shape", random_shape, cfg::doc("draw beta from the shape sampler (else beta = 0)"));
+  }
+};
+
+// Sensor mount randomisation (the sensor model itself is the sensor section).
+struct MountSpec {
+  double min_height_m = 0.5;
+  double max_height_m = 3.0;
+  double max_tilt_deg = 10.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("min_height_m", min_height_m, cfg::doc("lowest sensor height").in("m").range(0.1, 20));
+    v.field("max_height_m", max_height_m, cfg::doc("highest sensor height").in("m").range(0.1, 20));
+    v.field("max_tilt_deg", max_tilt_deg, cfg::doc("largest downward tilt").in("deg").range(0, 60));
+  }
+};
+
+// Controlled external occlusion: a wall between sensor and subject sized until
+// the measured mean occlusion of the sequence is within tolerance of the target.
+struct OcclusionSpec {
+  double target = -1.0;  // < 0: uncontrolled
+  double tolerance = 0.05;
+  std::string mode = "lower_body_wall";
+  int probe_every = 3;  // frames measured while searching
+
+  template <class V>
+  void visit(V& v) {
+    v.field("target", target,
+            cfg::doc("target mean occlusion ratio in [0, 0.9]; negative = off").range(-1, 0.9));
+    v.field("tolerance", tolerance, cfg::doc("accepted distance to the target").range(0.001, 0.5));
+    v.field("mode", mode, cfg::doc("occluder the controller sizes").one_of({"lower_body_wall"}));
+    v.field("probe_every", probe_every, cfg::doc("measure every n-th frame while searching").range(1, 100));
+  }
+};
+
+struct DropSpec {
+  double probability = 0.0;
+  double mean_burst = 1.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("probability", probability, cfg::doc("probability a frame starts a drop burst").range(0, 1));
+    v.field("mean_burst", mean_burst, cfg::doc("mean burst length in frames (geometric)").range(1, 1000));
+  }
+};
+
+struct SceneSpec {
+  std::vector<OccluderSpec> occluders;
+  ClutterSpec clutter;
+  SubjectSpec subject;
+  MountSpec mount;
+  OcclusionSpec occlusion;
+  DropSpec frame_drops;
+  double ground_reflectivity = 0.2;
+  double physics_hz = 500.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.list("occluders", occluders, "explicit occluders");
+    v.section("clutter", clutter, "random boxes");
+    v.section("subject", subject, "the captured person");
+    v.section("mount", mount, "sensor mount randomisation");
+    v.section("occlusion", occlusion, "controlled occlusion");
+    v.section("frame_drops", frame_drops, "dropped frames (kept, flagged)");
+    v.field("ground_reflectivity", ground_reflectivity, cfg::doc("ground reflectivity").range(0, 1));
+    v.field("physics_hz", physics_hz, cfg::doc("MuJoCo step rate").in("Hz").range(200, 5000));
+  }
+};
+
+// InputError for combinations a field check cannot see (min > max, vector sizes, missing files).
+void validate(const SceneSpec& spec);
+
+}  // namespace bml::scenes

@@ -1,0 +1,112 @@
+#include "bml/scenes/layout.hpp"
+
+#include <bml/bodies/frames.hpp>
+#include <bml/bodies/shape_space.hpp>
+#include <bml/core/rng.hpp>
+#include <cmath>
+
+namespace bml::scenes {
+namespace {
+
+Eigen::Isometry3d yaw_at(const Eigen::Vector3d& p, double yaw) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translate(p);
+  t.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return t;
+}
+
+constexpr double kDeg = M_PI / 180.0;
+// Random walks of the procedural library stay within this radius of their start.
+constexpr double kSubjectArea = 4.0;
+
+}  // namespace
+
+Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, uint64_t seed,
+                     uint64_t sequence) {
+  Stream rng(seed, sequence, "scene/layout");
+  Layout l;
+
+  // Subject: distance, azimuth from the sensor, heading, shape.
+  l.subject_distance_m = rng.uniform(scene.subject.min_distance_m, scene.subject.max_distance_m);
+  l.subject_azimuth_rad = rng.uniform(-M_PI, M_PI);
+  const double heading = rng.uniform(-M_PI, M_PI);
+  const Eigen::Vector3d start(l.subject_distance_m * std::cos(l.subject_azimuth_rad),
+                              l.subject_distance_m * std::sin(l.subject_azimuth_rad), 0.0);
+  l.world_from_body = yaw_at(start, heading) * bodies::body_to_world();
+  Stream shape = rng.child("shape");
+  l.beta = scene.subject.random_shape ? bodies::sample_beta(shape) : Eigen::VectorXd::Zero(10);
+
+  // Sensor: configured mount with a random height and a tilt towards the subject.
+  const double height = rng.uniform(scene.mount.min_height_m, scene.mount.max_height_m);
+  const double tilt = rng.uniform(0.0, scene.mount.max_tilt_deg) * kDeg;
+  const Eigen::Vector3d rpy(sensor.rpy_deg.size() == 3 ? sensor.rpy_deg[0] * kDeg : 0.0,
+                            sensor.rpy_deg.size() == 3 ? sensor.rpy_deg[1] * kDeg : 0.0,
+                            sensor.rpy_deg.size() == 3 ? sensor.rpy_deg[2] * kDeg : 0.0);
+  l.world_from_sensor = Eigen::Isometry3d::Identity();
+  l.world_from_sensor.translate(Eigen::Vector3d(sensor.position_m.size() == 3 ? sensor.position_m[0] : 0.0,
+                                                sensor.position_m.size() == 3 ? sensor.position_m[1] : 0.0,
+                                                height));
+  l.world_from_sensor.rotate(Eigen::AngleAxisd(rpy.z() + l.subject_azimuth_rad, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(rpy.y() + tilt, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()));
+
+  // Explicit occluders, then random clutter kept off the subject's area.
+  for (size_t i = 0; i < scene.occluders.size(); ++i) {
+    const auto& o = scene.occluders[i];
+    Box b;
+    b.name = o.kind + "_" + std::to_string(i);
+    b.size = Eigen::Vector3d(o.size_m[0], o.size_m[1], o.size_m[2]);
+    b.world_from_box =
+        yaw_at(Eigen::Vector3d(o.position_m[0], o.position_m[1], o.position_m[2]), o.yaw_deg * kDeg);
+    b.reflectivity = o.reflectivity;
+    b.dynamic = o.dynamic;
+    l.boxes.push_back(b);
+  }
+  Stream clutter = rng.child("clutter");
+  const double keep_out = kSubjectArea + scene.clutter.keep_out_m;
+  for (int i = 0, tries = 0; i < scene.clutter.count && tries < 100 * (scene.clutter.count + 1); ++tries) {
+    const double r = clutter.uniform(scene.clutter.min_radius_m, scene.clutter.max_radius_m);
+    const double a = clutter.uniform(-M_PI, M_PI);
+    const Eigen::Vector3d p(r * std::cos(a), r * std::sin(a), 0.0);
+    const Eigen::Vector3d size(clutter.uniform(scene.clutter.min_size_m, scene.clutter.max_size_m),
+                               clutter.uniform(scene.clutter.min_size_m, scene.clutter.max_size_m),
+                               clutter.uniform(scene.clutter.min_size_m, scene.clutter.max_size_m));
+    const double yaw = clutter.uniform(-M_PI, M_PI);
+    const bool dynamic = clutter.uniform() < scene.clutter.dynamic_fraction;
+    const double reflectivity = clutter.uniform(0.1, 0.8);
+    if ((p - start).head<2>().norm() < keep_out + size.head<2>().norm() / 2) continue;
+    Box b;
+    b.name = "clutter_" + std::to_string(i);
+    b.size = size;
+    // Dynamic boxes start in the air and fall under MuJoCo physics.
+    b.world_from_box = yaw_at(p + Eigen::Vector3d(0, 0, dynamic ? 0.5 + size.z() : 0.0), yaw);
+    b.reflectivity = reflectivity;
+    b.dynamic = dynamic;
+    l.boxes.push_back(b);
+    ++i;
+  }
+  return l;
+}
+
+Box occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m) {
+  const Eigen::Vector3d sensor = layout.world_from_sensor.translation();
+  const Eigen::Vector3d subject = layout.world_from_body.translation();
+  Eigen::Vector3d dir = subject - sensor;
+  dir.z() = 0;
+  const double dist = dir.norm();
+  dir /= std::max(dist, 1e-9);
+  // The wall stands a third of the way from the subject to the sensor, across the line of sight.
+  const double along = std::max(0.5, dist / 3.0);
+  const double width = 2.0 * kSubjectArea + 2.0;
+  Eigen::Vector3d centre = subject - along * dir;
+  centre.z() = 0;
+  Box b;
+  b.name = "occlusion_wall";
+  b.controlled = true;
+  b.reflectivity = 0.35;
+  b.size = Eigen::Vector3d(0.2, width, std::max(height_m, 0.01));
+  b.world_from_box = yaw_at(centre, std::atan2(dir.y(), dir.x()));
+  return b;
+}
+
+}  // namespace bml::scenes

@@ -1,0 +1,24 @@
+#include "bml/scenes/scene_spec.hpp"
+
+#include "bml/core/error.hpp"
+
+namespace bml::scenes {
+
+void validate(const SceneSpec& s) {
+  auto fail = [](const std::string& what) { throw InputError("scene: " + what); };
+  for (size_t i = 0; i < s.occluders.size(); ++i) {
+    const auto& o = s.occluders[i];
+    if (o.size_m.size() != 3) fail("occluders." + std::to_string(i) + ".size_m: expected 3 values");
+    if (o.position_m.size() != 3) fail("occluders." + std::to_string(i) + ".position_m: expected 3 values");
+  }
+  if (s.clutter.min_radius_m > s.clutter.max_radius_m)
+    fail("clutter.min_radius_m is above clutter.max_radius_m");
+  if (s.clutter.min_size_m > s.clutter.max_size_m) fail("clutter.min_size_m is above clutter.max_size_m");
+  if (s.subject.min_distance_m > s.subject.max_distance_m)
+    fail("subject.min_distance_m is above subject.max_distance_m");
+  if (s.mount.min_height_m > s.mount.max_height_m) fail("mount.min_height_m is above mount.max_height_m");
+  if (s.subject.motion == "bvh" && s.subject.motion_file.empty())
+    fail("subject.motion_file: needed for motion: bvh");
+}
+
+}  // namespace bml::scenes

@@ -1,0 +1,223 @@
+#include "bml/sensors/noise_model.hpp"
+
+#include <algorithm>
+#include <bml/core/rng.hpp>
+#include <cmath>
+
+namespace bml::sensors {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Draw slots per ray in a frame stream.
+constexpr uint64_t kSlots = 8;
+enum Slot : uint64_t { kJitterA = 0, kJitterB = 1, kRangeA = 2, kRangeB = 3, kDetect = 4, kDrop = 5 };
+
+// Uniform in (0, 1) from one 32-bit draw (one Philox block per call).
+double unit_at(const Stream& s, uint64_t k) {
+  return (s.bits_at(k) + 0.5) * 0x1.0p-32;
+}
+
+// Standard normal from two draws of a stream, at fixed positions (Box-Muller).
+double normal_at(const Stream& s, uint64_t a, uint64_t b) {
+  return std::sqrt(-2.0 * std::log(unit_at(s, a))) * std::cos(2.0 * M_PI * unit_at(s, b));
+}
+
+// Slot of ray `ray`, echo `ret` (returns share the jitter draws of their ray).
+uint64_t slot(uint64_t ray, int ret, Slot s) {
+  return (ray * 4 + static_cast<uint64_t>(ret)) * kSlots + s;
+}
+
+}  // namespace
+
+NoiseConfig NoiseConfig::clean() {
+  NoiseConfig c;
+  c.enabled = false;
+  c.bias = c.range_noise = c.angular_jitter = c.detection = c.dropout = c.footprint = false;
+  c.quantisation = c.range_limits = false;
+  return c;
+}
+
+NoiseModel::NoiseModel(const NoiseConfig& config, const SensorModel& model, uint64_t seed)
+    : config_(config),
+      min_range_(model.min_range_m),
+      max_range_(model.max_range_m),
+      quantum_(model.range_quantum_m),
+      seed_(seed) {
+  // SNR scale: a 10 % Lambertian target at normal incidence and the 10 % range sits at the
+  // detection threshold.
+  const double r10 = model.range_at_10pct_m;
+  snr_scale_ =
+      config_.snr_threshold / (0.1 / (r10 * r10) * std::exp(-2.0 * config_.atmospheric_loss_per_m * r10));
+
+  // Per-beam bias, fixed for this sensor instance (seed).
+  const Stream bias_stream(seed, 0, "noise/beam_bias");
+  bias_.assign(model.beams.size(), 0.0);
+  if (config_.enabled && config_.bias) {
+    for (size_t b = 0; b < bias_.size(); ++b)
+      bias_[b] = config_.bias_sigma_m * normal_at(bias_stream, 2 * b, 2 * b + 1);
+  }
+
+  // Footprint sub-rays: centre plus rings of 6k samples out to the 1/e^2 radius, Gaussian
+  // weights exp(-2 rho^2 / w^2) normalised to 1.
+  footprints_.resize(model.beams.size());
+  for (size_t b = 0; b < model.beams.size(); ++b) {
+    const double wh = 0.5 * model.beams[b].divergence_h_rad, wv = 0.5 * model.beams[b].divergence_v_rad;
+    std::vector<FootprintSample>& fp = footprints_[b];
+    fp.push_back({0.0f, 0.0f, 1.0f});
+    const int rings = config_.footprint_rings;
+    for (int k = 1; k <= rings; ++k) {
+      const double rho = static_cast<double>(k) / rings;
+      const double w = std::exp(-2.0 * rho * rho);
+      for (int j = 0; j < 6 * k; ++j) {
+        const double a = 2.0 * M_PI * j / (6 * k) + (k % 2) * M_PI / (6 * k);
+        fp.push_back({static_cast<float>(rho * wh * std::cos(a)), static_cast<float>(rho * wv * std::sin(a)),
+                      static_cast<float>(w)});
+      }
+    }
+    double total = 0.0;
+    for (const auto& s : fp) total += s.weight;
+    for (auto& s : fp) s.weight = static_cast<float>(s.weight / total);
+  }
+}
+
+int NoiseModel::max_returns() const {
+  if (!footprint_enabled()) return 1;
+  return config_.return_mode == "dual" ? 2 : 1;
+}
+
+NoiseDraws NoiseModel::draws(uint64_t frame) const {
+  return {Stream(seed_, frame, "noise/jitter"), Stream(seed_, frame, "noise/return")};
+}
+
+Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, uint64_t frame, uint64_t ray) const {
+  return jitter(dir, draws(frame), ray);
+}
+
+NoisyReturn NoiseModel::apply(const Echo& echo, int beam, uint64_t frame, uint64_t ray,
+                              int return_index) const {
+  return apply(echo, beam, draws(frame), ray, return_index);
+}
+
+Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, const NoiseDraws& draws, uint64_t ray) const {
+  if (!config_.enabled || !config_.angular_jitter || config_.jitter_sigma_deg <= 0.0) return dir;
+  const Stream& s = draws.jitter;
+  const double sigma = config_.jitter_sigma_deg * kDeg;
+  // Both Box-Muller outputs of one pair of uniforms.
+  const double u1 = unit_at(s, slot(ray, 0, kJitterA));
+  const double u2 = unit_at(s, slot(ray, 0, kJitterB));
+  const double radius = sigma * std::sqrt(-2.0 * std::log(u1));
+  const double a = radius * std::cos(2.0 * M_PI * u2), b = radius * std::sin(2.0 * M_PI * u2);
+  // Two axes perpendicular to the ray.
+  const Eigen::Vector3f helper =
+      std::abs(dir.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
+  const Eigen::Vector3f e1 = dir.cross(helper).normalized();
+  const Eigen::Vector3f e2 = dir.cross(e1);
+  return (dir + static_cast<float>(a) * e1 + static_cast<float>(b) * e2).normalized();
+}
+
+double NoiseModel::intensity(double reflectivity, double cos_incidence, double range_m) const {
+  const double r = std::max(range_m, 1e-3);
+  return reflectivity * cos_incidence / (r * r) * std::exp(-2.0 * config_.atmospheric_loss_per_m * r);
+}
+
+double NoiseModel::snr(double intensity) const {
+  return snr_scale_ * intensity;
+}
+
+double NoiseModel::range_sigma(double range_m, double snr) const {
+  double sigma = 0.0;
+  if (config_.range_model == "snr") {
+    sigma = config_.snr_sigma_ref_m * std::pow(config_.snr_ref / std::max(snr, 1e-9), config_.snr_exponent);
+  } else {
+    sigma = config_.sigma0_m + config_.sigma_per_m * range_m;
+  }
+  return std::min(sigma, config_.max_sigma_m);
+}
+
+double NoiseModel::detection_probability(double snr, double cos_incidence) const {
+  if (cos_incidence < std::cos(config_.max_incidence_deg * kDeg)) return 0.0;
+  const double x = std::log(std::max(snr, 1e-300) / config_.snr_threshold) / config_.detection_width;
+  return 1.0 / (1.0 + std::exp(-x));
+}
+
+std::vector<Echo> NoiseModel::form_echoes(std::vector<SurfaceSample> samples) const {
+  std::vector<Echo> echoes;
+  std::sort(samples.begin(), samples.end(),
+            [](const SurfaceSample& a, const SurfaceSample& b) { return a.range_m < b.range_m; });
+  // Consecutive samples closer than the separation merge; range is energy-weighted.
+  double e_sum = 0.0, r_sum = 0.0, c_sum = 0.0, rho_sum = 0.0, best = -1.0;
+  float last = 0.0f;
+  uint32_t dominant = 0;
+  auto flush = [&] {
+    if (e_sum <= 0.0) return;
+    echoes.push_back({r_sum / e_sum, e_sum, c_sum / e_sum, rho_sum / e_sum, dominant});
+    e_sum = r_sum = c_sum = rho_sum = 0.0;
+    best = -1.0;
+  };
+  for (const auto& s : samples) {
+    if (e_sum > 0.0 && s.range_m - last > config_.echo_separation_m) flush();
+    const double e = s.weight * intensity(s.reflectivity, s.cos_incidence, s.range_m);
+    e_sum += e;
+    r_sum += e * s.range_m;
+    c_sum += e * s.cos_incidence;
+    rho_sum += e * s.reflectivity;
+    if (e > best) {
+      best = e;
+      dominant = s.sub_index;
+    }
+    last = s.range_m;
+  }
+  flush();
+  // Echo cos/rho above are energy-weighted; energy stays the footprint-weighted sum.
+  return echoes;
+}
+
+void NoiseModel::select_returns(std::vector<Echo>& echoes) const {
+  if (echoes.size() <= 1) return;
+  auto strongest = std::max_element(echoes.begin(), echoes.end(),
+                                    [](const Echo& a, const Echo& b) { return a.energy < b.energy; });
+  const std::string& mode = config_.return_mode;
+  if (mode == "first") {
+    echoes.resize(1);
+  } else if (mode == "last") {
+    echoes = {echoes.back()};
+  } else if (mode == "dual" && strongest != echoes.end() - 1) {
+    echoes = {*strongest, echoes.back()};
+  } else if (mode == "dual") {
+    echoes = {echoes.back()};
+  } else {
+    echoes = {*strongest};
+  }
+}
+
+NoisyReturn NoiseModel::apply(const Echo& echo, int beam, const NoiseDraws& draws, uint64_t ray,
+                              int return_index) const {
+  NoisyReturn out;
+  out.clean_range_m = echo.range_m;
+  out.intensity = echo.energy;
+  out.snr = snr(echo.energy);
+  out.range_m = echo.range_m;
+  out.kept = true;
+  if (!config_.enabled) return out;
+  const Stream& s = draws.ret;
+  // Bias and Gaussian range noise along the ray.
+  if (config_.bias) out.range_m += bias_[beam];
+  if (config_.range_noise) {
+    const double sigma = range_sigma(echo.range_m, out.snr);
+    out.range_m += sigma * normal_at(s, slot(ray, return_index, kRangeA), slot(ray, return_index, kRangeB));
+  }
+  // Detection from SNR and incidence, then random dropout.
+  if (config_.detection) {
+    const double p = detection_probability(out.snr, echo.cos_incidence);
+    if (p < 1.0 && unit_at(s, slot(ray, return_index, kDetect)) >= p) out.kept = false;
+  }
+  if (config_.dropout && unit_at(s, slot(ray, return_index, kDrop)) < config_.dropout_probability) {
+    out.kept = false;
+  }
+  if (config_.quantisation && quantum_ > 0.0) out.range_m = std::round(out.range_m / quantum_) * quantum_;
+  if (config_.range_limits && (out.range_m < min_range_ || out.range_m > max_range_)) out.kept = false;
+  return out;
+}
+
+}  // namespace bml::sensors

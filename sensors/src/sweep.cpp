@@ -1,0 +1,243 @@
+#include "bml/sensors/sweep.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <bml/core/error.hpp>
+#include <cmath>
+
+namespace bml::sensors {
+namespace {
+
+// One return of one ray, computed in parallel and appended in ray order.
+struct Pending {
+  bool kept = false;
+  uint8_t return_index = 0;
+  float x, y, z, intensity, reflectivity, range, clean_range, cos_incidence;
+  HitLabels labels;
+  GeometryId geometry;
+  uint32_t primitive;
+  float u, v;
+};
+
+}  // namespace
+
+struct Sweep::Impl {
+  const FiringSchedule& schedule;
+  const NoiseModel* noise;
+  RayBatch world;  // world-frame rays of one slice (sub-rays contiguous per primary ray)
+  std::vector<Hit> hits;
+  std::vector<Pending> pending;
+  std::vector<Eigen::Matrix3f> rotation;  // world-from-sensor per column of the slice
+  std::vector<Eigen::Vector3f> translation;
+  PointFrame frame;
+  size_t subs = 1;
+  int max_returns = 1;
+
+  Impl(const FiringSchedule& s, const NoiseModel* n) : schedule(s), noise(n) {
+    if (noise && noise->footprint_enabled()) subs = noise->footprint(0).size();
+    if (noise) max_returns = noise->max_returns();
+  }
+
+  // World rays of local rays [r0, r1), with jitter and footprint sub-rays.
+  void make_world_rays(const RayBatch& local, size_t r0, size_t r1,
+                       const std::vector<Eigen::Isometry3d>& column_pose, int c0, const NoiseDraws* draws) {
+    const size_t n = r1 - r0;
+    world.resize(n * subs);
+    const size_t nb = schedule.beams();
+    // Column poses in float, once per column.
+    rotation.resize(column_pose.size());
+    translation.resize(column_pose.size());
+    for (size_t c = 0; c < column_pose.size(); ++c) {
+      rotation[c] = column_pose[c].linear().cast<float>();
+      translation[c] = column_pose[c].translation().cast<float>();
+    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& rr) {
+      for (size_t k = rr.begin(); k != rr.end(); ++k) {
+        const size_t i = r0 + k;
+        const size_t c = local.column[i] - c0;
+        const Eigen::Matrix3f& rot = rotation[c];
+        const Eigen::Vector3f org =
+            rot * Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i]) + translation[c];
+        Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
+        if (noise) d = noise->jitter(d, *draws, i);
+        if (subs == 1) {
+          const Eigen::Vector3f dw = rot * d;
+          world.ox[k] = org.x();
+          world.oy[k] = org.y();
+          world.oz[k] = org.z();
+          world.dx[k] = dw.x();
+          world.dy[k] = dw.y();
+          world.dz[k] = dw.z();
+          continue;
+        }
+        // Footprint sub-rays span the divergence around the (jittered) direction.
+        Eigen::Vector3f eh = Eigen::Vector3f::UnitZ().cross(d);
+        eh = eh.squaredNorm() > 1e-12f ? eh.normalized() : Eigen::Vector3f::UnitY();
+        const Eigen::Vector3f ev = d.cross(eh);
+        const std::vector<FootprintSample>& fp = noise->footprint(static_cast<int>(i % nb));
+        for (size_t s = 0; s < subs; ++s) {
+          const Eigen::Vector3f dw = rot * (d + fp[s].offset_h * eh + fp[s].offset_v * ev).normalized();
+          const size_t j = k * subs + s;
+          world.ox[j] = org.x();
+          world.oy[j] = org.y();
+          world.oz[j] = org.z();
+          world.dx[j] = dw.x();
+          world.dy[j] = dw.y();
+          world.dz[j] = dw.z();
+        }
+      }
+    });
+  }
+
+  // Echoes of local ray i from its sub-ray hits, noise, and the reported point.
+  void resolve(const RayCaster& caster, const RayBatch& local, size_t i, size_t k, const NoiseDraws* draws) {
+    Pending* out = &pending[k * max_returns];
+    for (int r = 0; r < max_returns; ++r) out[r].kept = false;
+    const int beam = local.beam[i];
+    const Hit* h = &hits[k * subs];
+    if (subs == 1 && !h[0].hit()) return;
+    thread_local std::vector<Echo> echoes;
+    thread_local std::vector<SurfaceSample> samples;
+    echoes.clear();
+    samples.clear();
+    HitLabels first_labels;
+    for (size_t s = 0; s < subs; ++s) {
+      if (!h[s].hit()) continue;
+      const Eigen::Vector3f dw(world.dx[k * subs + s], world.dy[k * subs + s], world.dz[k * subs + s]);
+      const float c = std::abs(h[s].normal.dot(dw));
+      const HitLabels hl = caster.labels(h[s]);
+      if (s == 0) first_labels = hl;
+      const float rho = hl.reflectivity;
+      const float w = subs > 1 ? noise->footprint(beam)[s].weight : 1.0f;
+      samples.push_back({h[s].distance, c, rho, w, static_cast<uint32_t>(s)});
+    }
+    if (samples.empty()) return;
+    if (subs > 1) {
+      echoes = noise->form_echoes(samples);
+      noise->select_returns(echoes);
+    } else {
+      const SurfaceSample& s = samples[0];
+      const double e = noise ? noise->intensity(s.reflectivity, s.cos_incidence, s.range_m)
+                             : s.reflectivity * s.cos_incidence / std::max(1e-6f, s.range_m * s.range_m);
+      echoes.push_back({s.range_m, e, s.cos_incidence, s.reflectivity, 0});
+    }
+    // Reported along the nominal beam from the beam origin, in the sensor frame.
+    const Eigen::Vector3f o(local.ox[i], local.oy[i], local.oz[i]);
+    const Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
+    for (size_t r = 0; r < echoes.size() && static_cast<int>(r) < max_returns; ++r) {
+      const Echo& e = echoes[r];
+      NoisyReturn nr;
+      if (noise) {
+        nr = noise->apply(e, beam, *draws, i, static_cast<int>(r));
+      } else {
+        nr.kept = true;
+        nr.range_m = nr.clean_range_m = e.range_m;
+        nr.intensity = e.energy;
+      }
+      if (!nr.kept) continue;
+      Pending& p = out[r];
+      const Hit& hit = h[e.dominant_sub];
+      const Eigen::Vector3f pt = o + static_cast<float>(nr.range_m) * d;
+      p.kept = true;
+      p.return_index = static_cast<uint8_t>(r);
+      p.x = pt.x();
+      p.y = pt.y();
+      p.z = pt.z();
+      p.intensity = static_cast<float>(nr.intensity);
+      p.reflectivity = static_cast<float>(e.reflectivity);
+      p.range = static_cast<float>(nr.range_m);
+      p.clean_range = static_cast<float>(nr.clean_range_m);
+      p.cos_incidence = static_cast<float>(e.cos_incidence);
+      p.labels = e.dominant_sub == 0 && h[0].hit() ? first_labels : caster.labels(hit);
+      p.geometry = hit.geometry;
+      p.primitive = hit.primitive;
+      p.u = hit.u;
+      p.v = hit.v;
+    }
+  }
+
+  void append(const RayBatch& local, size_t r0, size_t n) {
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = r0 + k;
+      for (int r = 0; r < max_returns; ++r) {
+        const Pending& p = pending[k * max_returns + r];
+        if (!p.kept) continue;
+        frame.x.push_back(p.x);
+        frame.y.push_back(p.y);
+        frame.z.push_back(p.z);
+        frame.intensity.push_back(p.intensity);
+        frame.reflectivity.push_back(p.reflectivity);
+        frame.ring.push_back(static_cast<uint16_t>(schedule.model().beams[local.beam[i]].ring));
+        frame.beam.push_back(local.beam[i]);
+        frame.column.push_back(local.column[i]);
+        frame.t.push_back(local.t[i]);
+        frame.return_index.push_back(p.return_index);
+        frame.range.push_back(p.range);
+        frame.clean_range.push_back(p.clean_range);
+        frame.cos_incidence.push_back(p.cos_incidence);
+        frame.semantic.push_back(static_cast<uint8_t>(p.labels.semantic));
+        frame.instance.push_back(p.labels.instance_id);
+        frame.body_part.push_back(p.labels.body_part);
+        frame.nearest_vertex.push_back(p.labels.nearest_vertex);
+        frame.geometry.push_back(p.geometry);
+        frame.primitive.push_back(p.primitive);
+        frame.u.push_back(p.u);
+        frame.v.push_back(p.v);
+      }
+    }
+  }
+};
+
+Sweep::Sweep(const FiringSchedule& schedule, const NoiseModel* noise)
+    : impl_(std::make_unique<Impl>(schedule, noise)) {}
+Sweep::~Sweep() = default;
+
+std::vector<int> Sweep::slice_columns(const SweepOptions& options) const {
+  const int w = impl_->schedule.columns();
+  const int k = options.per_column ? w : std::clamp(options.slices, 1, w);
+  std::vector<int> bounds(k + 1);
+  for (int s = 0; s <= k; ++s) bounds[s] = static_cast<int>(static_cast<int64_t>(s) * w / k);
+  return bounds;
+}
+
+const PointFrame& Sweep::run(RayCaster& caster, const WorldAtTime& world, const SensorPoseAtTime& pose,
+                             const SweepOptions& options) {
+  Impl& m = *impl_;
+  const FiringSchedule& sch = m.schedule;
+  const RayBatch& local = sch.rays(options.frame);
+  const size_t nb = sch.beams();
+  m.frame.clear();
+  m.frame.reserve(local.size() * m.max_returns);
+  const NoiseDraws draws =
+      m.noise ? m.noise->draws(options.frame) : NoiseDraws{Stream(0, 0, ""), Stream(0, 0, "")};
+  m.frame.columns = sch.columns();
+  m.frame.rings = static_cast<int>(nb);
+  const std::vector<int> bounds = slice_columns(options);
+  std::vector<Eigen::Isometry3d> column_pose;
+  for (size_t k = 0; k + 1 < bounds.size(); ++k) {
+    const int c0 = bounds[k], c1 = bounds[k + 1];
+    // The world at the slice's mid time; the sensor at each column's time.
+    const double t_mid = options.start_time_s + 0.5 * (sch.column_time(c0) + sch.column_time(c1 - 1));
+    if (world) world(t_mid, caster);
+    caster.commit();
+    column_pose.resize(c1 - c0);
+    for (int c = c0; c < c1; ++c) {
+      column_pose[c - c0] =
+          pose ? pose(options.start_time_s + sch.column_time(c)) : Eigen::Isometry3d::Identity();
+    }
+    const size_t r0 = static_cast<size_t>(c0) * nb, n = static_cast<size_t>(c1 - c0) * nb;
+    m.make_world_rays(local, r0, r0 + n, column_pose, c0, &draws);
+    m.hits.resize(m.world.size());
+    caster.cast(m.world, m.hits);
+    m.pending.resize(n * m.max_returns);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 512), [&](const tbb::blocked_range<size_t>& rr) {
+      for (size_t k2 = rr.begin(); k2 != rr.end(); ++k2) m.resolve(caster, local, r0 + k2, k2, &draws);
+    });
+    m.append(local, r0, n);
+  }
+  return m.frame;
+}
+
+}  // namespace bml::sensors

@@ -1,0 +1,60 @@
+#pragma once
+// The config of `bmlicap generate`: how many sequences of how many frames, the
+// sensor, the scene, and what to write.
+#include <bml/core/config.hpp>
+#include <bml/scenes/scene_spec.hpp>
+#include <bml/sensors/sensor_spec.hpp>
+#include <cstdint>
+
+namespace bml::sim {
+
+struct DatasetSection {
+  uint64_t seed = 1;
+  int sequences = 4;
+  int frames = 30;
+  int slices = 64;             // rolling-shutter time slices per sweep
+  double val_fraction = 0.25;  // every sequence whose index hashes below this is "val"
+
+  template <class V>
+  void visit(V& v) {
+    v.field("seed", seed, cfg::doc("master seed; sequence i is a pure function of (config, seed, i)"));
+    v.field("sequences", sequences, cfg::doc("number of sequences").range(1, 10000000));
+    v.field("frames", frames, cfg::doc("frames per sequence").range(1, 100000));
+    v.field("slices", slices,
+            cfg::doc("rolling-shutter time slices per sweep (0 = one per column)").range(0, 100000));
+    v.field("val_fraction", val_fraction,
+            cfg::doc("fraction of sequences in the validation split").range(0, 1));
+  }
+};
+
+struct OutputSpec {
+  bool frame_pcd = true;  // the whole scan
+  bool human_pcd = true;  // the subject's points (ground-truth labels)
+  bool kitti_bin = false;
+  bool range_exr = false;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("frame_pcd", frame_pcd, cfg::doc("write every scan as frames/NNNNNN.pcd"));
+    v.field("human_pcd", human_pcd, cfg::doc("write the subject's points as human/NNNNNN.pcd"));
+    v.field("kitti_bin", kitti_bin, cfg::doc("also write KITTI .bin scans"));
+    v.field("range_exr", range_exr, cfg::doc("also write OpenEXR range images (range, intensity, label)"));
+  }
+};
+
+struct GeneratorConfig {
+  DatasetSection dataset;
+  sensors::SensorSpec sensor;
+  scenes::SceneSpec scene;
+  OutputSpec output;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("dataset", dataset, "size and seed of the dataset");
+    v.section("sensor", sensor, "the LiDAR");
+    v.section("scene", scene, "ground, occluders, subject, randomisation");
+    v.section("output", output, "files written per sequence");
+  }
+};
+
+}  // namespace bml::sim

@@ -1,0 +1,373 @@
+#include "bml/sim/generator.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <bml/bodies/procedural_motion.hpp>
+#include <bml/bodies/retarget.hpp>
+#include <bml/core/error.hpp>
+#include <bml/core/files.hpp>
+#include <bml/core/hash.hpp>
+#include <bml/core/manifest.hpp>
+#include <bml/core/npy.hpp>
+#include <bml/core/progress.hpp>
+#include <bml/core/rng.hpp>
+#include <bml/dataset/exr_io.hpp>
+#include <bml/dataset/kitti_io.hpp>
+#include <bml/dataset/pcd_io.hpp>
+#include <bml/scenes/layout.hpp>
+#include <bml/sensors/range_image.hpp>
+#include <bml/sim/occlusion_meter.hpp>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+namespace bml::sim {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string sequence_name(uint64_t index) {
+  return fmt::format("seq_{:06d}", index);
+}
+
+void validate_generator_config(const GeneratorConfig& c) {
+  scenes::validate(c.scene);
+  (void)sensors::resolve_sensor(c.sensor);
+  (void)sensors::sensor_mount(c.sensor);
+  (void)bodies::load_body(c.scene.subject.body);
+  for (const auto& a : c.scene.subject.actions) (void)bodies::parse_action(a);
+  if (c.scene.occlusion.target >= 0 && c.scene.occlusion.target > 0.9)
+    throw InputError("scene.occlusion.target: must be at most 0.9");
+}
+
+namespace {
+
+// Drop flags: a burst starts with `probability` and lasts a geometric number of frames.
+std::vector<uint8_t> drop_flags(const scenes::DropSpec& spec, int frames, uint64_t seed, uint64_t index) {
+  std::vector<uint8_t> dropped(static_cast<size_t>(frames), 0);
+  if (spec.probability <= 0) return dropped;
+  Stream s(seed, index, "frames/drops");
+  for (int f = 0; f < frames;) {
+    if (s.uniform() < spec.probability) {
+      do dropped[static_cast<size_t>(f++)] = 1;
+      while (f < frames && s.uniform() >= 1.0 / spec.mean_burst);
+    } else {
+      ++f;
+    }
+  }
+  return dropped;
+}
+
+bodies::MotionClip subject_motion(const GeneratorConfig& c, const bodies::Skinner& skinner, double seconds,
+                                  uint64_t index) {
+  const auto& s = c.scene.subject;
+  // Feet are planted with the sole, not the foot joint, on the ground.
+  const bodies::Joints& rest = skinner.rest_joints();
+  const double foot = bodies::foot_joint_height(rest, skinner.rest_vertices());
+  if (s.motion == "bvh") {
+    bodies::RetargetOptions o;
+    o.rest_joints = rest;
+    o.foot_joint_height = foot;
+    o.fps = s.motion_fps;
+    return bodies::load_bvh_motion(s.motion_file.resolved, o).clip;
+  }
+  bodies::ProceduralOptions o;
+  o.fps = s.motion_fps;
+  o.duration = seconds;
+  o.path = bodies::parse_path(s.path);
+  for (const auto& a : s.actions) o.actions.push_back(bodies::parse_action(a));
+  o.rest_joints = rest;
+  o.foot_joint_height = foot;
+  return bodies::procedural_motion(o, c.dataset.seed, index).clip;
+}
+
+dataset::PointCloud to_cloud(const sensors::PointFrame& f) {
+  dataset::PointCloud c;
+  c.resize(f.size());
+  for (size_t i = 0; i < f.size(); ++i) {
+    c.x[i] = f.x[i];
+    c.y[i] = f.y[i];
+    c.z[i] = f.z[i];
+    c.intensity[i] = f.intensity[i];
+    c.t[i] = static_cast<float>(f.t[i]);
+    c.ring[i] = f.ring[i];
+    c.label[i] = f.semantic[i];
+    c.part[i] = f.body_part[i];
+    c.instance[i] = f.instance[i];
+  }
+  return c;
+}
+
+std::vector<double> matrix_values(const Eigen::Isometry3d& t) {
+  std::vector<double> v(16);
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) v[static_cast<size_t>(4 * r + k)] = t.matrix()(r, k);
+  return v;
+}
+
+// The world for one sequence, with the controlled wall (height > 0) when asked.
+std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
+                                  const std::shared_ptr<const bodies::BodyModel>& body,
+                                  const bodies::MotionClip& motion, double wall_height) {
+  if (wall_height > 0) layout.boxes.push_back(scenes::occluder_wall(c.scene, layout, wall_height));
+  return std::make_unique<World>(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity,
+                                 c.scene.subject.reflectivity);
+}
+
+}  // namespace
+
+int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& dir) {
+  const uint64_t seed = c.dataset.seed;
+  const sensors::SensorModel model = sensors::resolve_sensor(c.sensor);
+  const sensors::FiringSchedule schedule(model);
+  const sensors::NoiseModel noise(c.sensor.noise, model, hash64(std::to_string(index), seed));
+  const scenes::Layout layout = scenes::sample_layout(c.scene, c.sensor, seed, index);
+  const auto body = bodies::load_body(c.scene.subject.body);
+  const double period = schedule.frame_period_s();
+  const int frames = c.dataset.frames;
+  const bodies::MotionClip motion =
+      subject_motion(c, body->skinner(layout.beta), (frames + 1) * period, index);
+  const auto sensor_pose = [&](double) { return layout.world_from_sensor; };
+
+  // Controlled occlusion: bisect the wall height until the probed mean hits the target.
+  double wall = 0.0, probed = -1.0;
+  if (c.scene.occlusion.target >= 0) {
+    double lo = 0.0, hi = 2.4;
+    for (int it = 0; it < 10; ++it) {
+      const double h = it == 0 ? 0.0 : 0.5 * (lo + hi);
+      auto w = make_world(c, layout, body, motion, h);
+      OcclusionMeter meter(schedule, std::min(c.dataset.slices, 8));
+      double sum = 0;
+      int n = 0;
+      for (int f = 0; f < frames; f += c.scene.occlusion.probe_every, ++n)
+        sum += meter.measure(*w, sensor_pose, static_cast<uint64_t>(f), f * period).ratio;
+      const double mean = n ? sum / n : 0.0;
+      if (it == 0 && mean >= c.scene.occlusion.target) {
+        wall = 0;
+        probed = mean;
+        break;
+      }
+      if (std::abs(mean - c.scene.occlusion.target) < std::abs(probed - c.scene.occlusion.target) ||
+          probed < 0) {
+        wall = h;
+        probed = mean;
+      }
+      if (std::abs(mean - c.scene.occlusion.target) <= c.scene.occlusion.tolerance / 2) break;
+      (mean < c.scene.occlusion.target ? lo : hi) = h;
+    }
+  }
+
+  auto world = make_world(c, layout, body, motion, wall);
+  OcclusionMeter meter(schedule, c.dataset.slices);
+  sensors::Sweep sweep(schedule, &noise);
+  const std::vector<uint8_t> dropped = drop_flags(c.scene.frame_drops, frames, seed, index);
+
+  fs::create_directories(dir / "frames");
+  if (c.output.human_pcd) fs::create_directories(dir / "human");
+  if (c.output.kitti_bin) fs::create_directories(dir / "kitti");
+  if (c.output.range_exr) fs::create_directories(dir / "range");
+
+  std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility;
+  std::vector<int64_t> points, human_points;
+  std::vector<std::string> files;
+  for (int f = 0; f < frames; ++f) {
+    const double t0 = f * period, tm = t0 + 0.5 * period;
+    sensors::SweepOptions o;
+    o.slices = std::max(1, c.dataset.slices);
+    o.per_column = c.dataset.slices == 0;
+    o.frame = static_cast<uint64_t>(f);
+    o.start_time_s = t0;
+    const sensors::PointFrame& frame = sweep.run(
+        world->full(), [&](double t, sensors::RayCaster&) { world->pose(t); }, sensor_pose, o);
+    dataset::PointCloud cloud = to_cloud(frame);
+    sensors::RangeImage range_image;
+    if (c.output.range_exr) range_image = sensors::make_range_image(frame, model);
+    const OcclusionSample occ = meter.measure(*world, sensor_pose, static_cast<uint64_t>(f), t0);
+    // A dropped frame keeps its slot and its ground truth, with no points.
+    if (dropped[static_cast<size_t>(f)]) cloud = dataset::PointCloud{};
+
+    const std::string stem = fmt::format("{:06d}", f);
+    if (c.output.frame_pcd) {
+      dataset::write_pcd(dir / "frames" / (stem + ".pcd"), cloud);
+      files.push_back("frames/" + stem + ".pcd");
+    }
+    const dataset::PointCloud human = cloud.select(dataset::Label::kHuman);
+    if (c.output.human_pcd) {
+      dataset::write_pcd(dir / "human" / (stem + ".pcd"), human);
+      files.push_back("human/" + stem + ".pcd");
+    }
+    if (c.output.kitti_bin) {
+      dataset::write_kitti_bin(dir / "kitti" / (stem + ".bin"), cloud);
+      files.push_back("kitti/" + stem + ".bin");
+    }
+    if (c.output.range_exr) {
+      dataset::RangeImageRecord rec{
+          range_image.rows, range_image.cols, range_image.range, range_image.intensity,
+          std::vector<float>(range_image.semantic.begin(), range_image.semantic.end())};
+      if (dropped[static_cast<size_t>(f)]) std::fill(rec.range.begin(), rec.range.end(), 0.0f);
+      dataset::write_range_exr(dir / "range" / (stem + ".exr"), rec);
+      files.push_back("range/" + stem + ".exr");
+    }
+
+    // Ground truth at the sweep's mean firing time, in the world and in the sensor frame.
+    const bodies::Joints jw = world->joints_world(tm);
+    const Eigen::Isometry3d sensor_from_world = layout.world_from_sensor.inverse();
+    for (int k = 0; k < bodies::kNumJoints; ++k) {
+      const Eigen::Vector3d pw = jw.row(k).transpose(), ps = sensor_from_world * pw;
+      for (int d = 0; d < 3; ++d) {
+        joints_world.push_back(pw[d]);
+        joints.push_back(ps[d]);
+      }
+    }
+    const bodies::Pose p = world->pose_at(tm);
+    poses.insert(poses.end(), p.data(), p.data() + p.size());
+    const Eigen::Vector3d tr = world->trans_at(tm);
+    trans.insert(trans.end(), tr.data(), tr.data() + 3);
+    times.push_back(t0);
+    occlusion.push_back(occ.ratio);
+    visibility.insert(visibility.end(), occ.part_visibility.begin(), occ.part_visibility.end());
+    points.push_back(static_cast<int64_t>(cloud.size()));
+    human_points.push_back(static_cast<int64_t>(human.size()));
+  }
+
+  // Motion and labels of the sequence in the SMPL/AMASS convention plus our keys.
+  const size_t T = static_cast<size_t>(frames);
+  std::vector<double> beta(layout.beta.data(), layout.beta.data() + layout.beta.size());
+  npy::Archive motion_npz = {
+      {"poses", npy::Array::from_double({T, 72}, poses)},
+      {"trans", npy::Array::from_double({T, 3}, trans)},
+      {"betas", npy::Array::from_double({beta.size()}, beta)},
+      {"joints", npy::Array::from_double({T, 24, 3}, joints)},
+      {"joints_world", npy::Array::from_double({T, 24, 3}, joints_world)},
+      {"timestamps", npy::Array::from_double({T}, times)},
+      {"fps", npy::Array::from_double({}, {1.0 / period})},
+      {"occlusion", npy::Array::from_double({T}, occlusion)},
+      {"part_visibility", npy::Array::from_double({T, 24}, visibility)},
+      {"dropped", npy::Array::from_int64({T}, std::vector<int64_t>(dropped.begin(), dropped.end()))},
+      {"points", npy::Array::from_int64({T}, points)},
+      {"human_points", npy::Array::from_int64({T}, human_points)},
+      {"world_from_sensor", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_sensor))},
+      {"world_from_body", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_body))},
+  };
+  npy::save_npz(dir / "motion.npz", motion_npz);
+  files.push_back("motion.npz");
+
+  // sequence.json, written last, marks the sequence done and holds its checksums.
+  double mean_occ = 0;
+  for (double o : occlusion) mean_occ += o / static_cast<double>(T);
+  json meta{{"index", index},
+            {"frames", frames},
+            {"fps", 1.0 / period},
+            {"sensor", model.name},
+            {"occlusion_mean", mean_occ},
+            {"occlusion_target", c.scene.occlusion.target},
+            {"wall_height_m", wall},
+            {"subject_distance_m", layout.subject_distance_m},
+            {"files", json::array()}};
+  for (const auto& f : files)
+    meta["files"].push_back(
+        {{"path", f}, {"sha256", sha256_file(dir / f)}, {"bytes", fs::file_size(dir / f)}});
+  write_file_atomic(dir / "sequence.json", meta.dump(1) + "\n");
+  return frames;
+}
+
+namespace {
+
+// True when dir/sequence.json exists and every file it lists matches its checksum.
+bool sequence_done(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "sequence.json", ec)) return false;
+  try {
+    const json meta = json::parse(read_file(dir / "sequence.json"));
+    for (const auto& f : meta.at("files")) {
+      const fs::path p = dir / f.at("path").get<std::string>();
+      if (!fs::is_regular_file(p, ec) || fs::file_size(p) != f.at("bytes").get<uint64_t>() ||
+          sha256_file(p) != f.at("sha256").get<std::string>())
+        return false;
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+GenerateSummary generate(const GeneratorConfig& c, const GenerateOptions& o) {
+  validate_generator_config(c);
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw InputError("--shard: expected i/N with 0 <= i < N");
+  const bool shared_dir = o.resume || o.force || o.shard_count > 1;
+  OutputDir out(o.out, shared_dir ? ExistingOutput::kResume : ExistingOutput::kRefuse);
+  if (!o.resolved_config_yaml.empty()) {
+    // A directory holds one dataset: a different config there is refused.
+    const fs::path rc = o.out / "resolved_config.yaml";
+    std::error_code ec;
+    if (fs::exists(rc, ec) && read_file(rc) != o.resolved_config_yaml && !o.force)
+      throw InputError(rc.string() +
+                       ": the output directory holds a dataset of another config (use --force)");
+    write_file_atomic(rc, o.resolved_config_yaml);
+  }
+
+  std::vector<uint64_t> todo;
+  GenerateSummary summary;
+  for (int i = o.shard_index; i < c.dataset.sequences; i += o.shard_count) {
+    const fs::path dir = o.out / sequence_name(static_cast<uint64_t>(i));
+    if ((o.resume || o.shard_count > 1) && sequence_done(dir)) {
+      ++summary.skipped;
+      continue;
+    }
+    todo.push_back(static_cast<uint64_t>(i));
+  }
+
+  Progress progress("generate", todo.size() * static_cast<uint64_t>(c.dataset.frames), "frames");
+  std::mutex mu;
+  tbb::task_arena arena(std::max(1, o.workers));
+  arena.execute([&] {
+    tbb::parallel_for(size_t{0}, todo.size(), [&](size_t k) {
+      const fs::path dir = o.out / sequence_name(todo[k]);
+      std::error_code ec;
+      fs::remove_all(dir, ec);  // an unfinished sequence is redone from scratch
+      const int frames = generate_sequence(c, todo[k], dir);
+      progress.advance(static_cast<uint64_t>(frames));
+      std::lock_guard lock(mu);
+      ++summary.generated;
+      summary.frames += frames;
+    });
+  });
+  progress.finish();
+  out.keep();
+
+  // manifest.json, last: only when every sequence of the dataset is done.
+  Manifest manifest;
+  for (int i = 0; i < c.dataset.sequences; ++i) {
+    const std::string name = sequence_name(static_cast<uint64_t>(i));
+    if (!sequence_done(o.out / name)) return summary;
+    const json meta = json::parse(read_file(o.out / name / "sequence.json"));
+    for (const auto& f : meta.at("files"))
+      manifest.files.push_back({name + "/" + f.at("path").get<std::string>(),
+                                f.at("sha256").get<std::string>(), f.at("bytes").get<uint64_t>()});
+    manifest.add_file(o.out, name + "/sequence.json");
+  }
+  if (!o.resolved_config_yaml.empty()) manifest.add_file(o.out, "resolved_config.yaml");
+  json splits{{"train", json::array()}, {"val", json::array()}};
+  for (int i = 0; i < c.dataset.sequences; ++i) {
+    const double u = Stream(c.dataset.seed, static_cast<uint64_t>(i), "dataset/split").uniform();
+    splits[u < c.dataset.val_fraction ? "val" : "train"].push_back(sequence_name(static_cast<uint64_t>(i)));
+  }
+  manifest.metadata_json = json{
+      {"format", "bmlicap-dataset"},
+      {"format_version", 1},
+      {"seed", c.dataset.seed},
+      {"sequences", c.dataset.sequences},
+      {"frames_per_sequence", c.dataset.frames},
+      {"splits", splits},
+      {"tool",
+       "bmlicap 0.1.0"}}.dump();
+  manifest.write(o.out);
+  summary.complete = true;
+  return summary;
+}
+
+}  // namespace bml::sim

@@ -1,0 +1,203 @@
+#include "bml/sim/world.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <bml/bodies/frames.hpp>
+#include <bml/scenes/mjcf_scene.hpp>
+#include <bml/scenes/primitives.hpp>
+#include <cmath>
+#include <cstring>
+
+#include "bml/core/error.hpp"
+
+namespace bml::sim {
+
+// MuJoCo model and data, loaded from the layout's MJCF through a virtual file system.
+struct World::Physics {
+  mjModel* model = nullptr;
+  mjData* data = nullptr;
+  int proxy_mocap = -1;
+  std::vector<int> box_body;  // MuJoCo body id per dynamic layout box
+
+  explicit Physics(const std::string& xml) {
+    auto vfs = std::make_unique<mjVFS>();
+    mj_defaultVFS(vfs.get());
+    const int size = static_cast<int>(xml.size());
+    if (mj_makeEmptyFileVFS(vfs.get(), "scene.xml", size) != 0)
+      throw RuntimeError("mujoco: cannot create VFS file");
+    const int idx = mj_findFileVFS(vfs.get(), "scene.xml");
+    std::memcpy(vfs->filedata[idx], xml.data(), xml.size());
+    char error[1024] = {0};
+    model = mj_loadXML("scene.xml", vfs.get(), error, sizeof error);
+    mj_deleteVFS(vfs.get());
+    if (!model) throw RuntimeError(std::string("mujoco: generated scene rejected: ") + error);
+    data = mj_makeData(model);
+    const int proxy = mj_name2id(model, mjOBJ_BODY, "subject_proxy");
+    proxy_mocap = proxy >= 0 ? model->body_mocapid[proxy] : -1;
+  }
+  ~Physics() {
+    if (data) mj_deleteData(data);
+    if (model) mj_deleteModel(model);
+  }
+};
+
+namespace {
+
+sensors::TriangleMesh body_mesh(const bodies::BodyModel& body, const bodies::Vertices& v) {
+  sensors::TriangleMesh m;
+  m.vertices.resize(static_cast<size_t>(v.rows()) * 3);
+  for (Eigen::Index i = 0; i < v.rows(); ++i)
+    for (int d = 0; d < 3; ++d) m.vertices[3 * i + d] = static_cast<float>(v(i, d));
+  const auto& f = body.faces();
+  m.triangles.resize(static_cast<size_t>(f.rows()) * 3);
+  for (Eigen::Index i = 0; i < f.rows(); ++i)
+    for (int d = 0; d < 3; ++d) m.triangles[3 * i + d] = static_cast<uint32_t>(f(i, d));
+  return m;
+}
+
+}  // namespace
+
+World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyModel> body,
+             bodies::MotionClip motion, double physics_hz, double ground_reflectivity,
+             double subject_reflectivity)
+    : layout_(layout),
+      body_(std::move(body)),
+      motion_(std::move(motion)),
+      skinner_(body_->skinner(layout.beta)),
+      full_(std::make_unique<sensors::RayCaster>()),
+      subject_(std::make_unique<sensors::RayCaster>()) {
+  if (motion_.frames() < 1) throw InputError("world: the subject's motion has no frames");
+  scenes::MjcfSceneOptions mjcf;
+  mjcf.timestep_s = 1.0 / physics_hz;
+  physics_ = std::make_unique<Physics>(scenes::scene_mjcf(layout_, mjcf));
+
+  // Ground and occluders: static meshes, or rigid instances for physics-driven boxes.
+  sensors::SurfaceLabels ground{
+      sensors::SemanticClass::Ground, -1, static_cast<float>(ground_reflectivity), {}, {}};
+  full_->add_static_mesh(scenes::ground_mesh(250.0, 10), ground);
+  int instance = 1;
+  for (size_t i = 0; i < layout_.boxes.size(); ++i) {
+    const auto& b = layout_.boxes[i];
+    sensors::SurfaceLabels labels{
+        b.dynamic ? sensors::SemanticClass::DynamicOccluder : sensors::SemanticClass::StaticOccluder,
+        instance++,
+        static_cast<float>(b.reflectivity),
+        {},
+        {}};
+    const auto mesh = scenes::box_mesh(b.size);
+    if (!b.dynamic) {
+      sensors::TriangleMesh placed = mesh;
+      for (size_t k = 0; k < placed.vertex_count(); ++k) {
+        const Eigen::Vector3d p =
+            b.world_from_box *
+            Eigen::Vector3d(placed.vertices[3 * k], placed.vertices[3 * k + 1], placed.vertices[3 * k + 2]);
+        for (int d = 0; d < 3; ++d) placed.vertices[3 * k + d] = static_cast<float>(p[d]);
+      }
+      full_->add_static_mesh(placed, labels);
+    } else {
+      dynamic_boxes_.emplace_back(i, full_->add_rigid_mesh(mesh, labels, b.world_from_box));
+      physics_->box_body.push_back(mj_name2id(physics_->model, mjOBJ_BODY, b.name.c_str()));
+    }
+  }
+
+  // The subject: a deforming mesh with per-vertex body parts, in both casters.
+  sensors::SurfaceLabels human{
+      sensors::SemanticClass::Human, 0, static_cast<float>(subject_reflectivity), {}, {}};
+  human.vertex_part.assign(body_->parts().begin(), body_->parts().end());
+  const auto rest = body_mesh(*body_, skinner_.rest_vertices());
+  subject_in_full_ = full_->add_deforming_mesh(rest, human);
+  subject_alone_ = subject_->add_deforming_mesh(rest, human);
+  vertices_.resize(rest.vertices.size());
+  pose(0.0);
+}
+
+World::~World() = default;
+
+bodies::Pose World::pose_at(double t) const {
+  const int f = std::clamp(static_cast<int>(std::lround(t * motion_.fps)), 0, motion_.frames() - 1);
+  return motion_.pose(f);
+}
+
+Eigen::Vector3d World::trans_at(double t) const {
+  const int f = std::clamp(static_cast<int>(std::lround(t * motion_.fps)), 0, motion_.frames() - 1);
+  return motion_.trans.row(f).transpose();
+}
+
+bodies::Joints World::joints_world(double t) const {
+  // Joints of the two motion frames around t, blended linearly, then placed in the world.
+  const double x = std::clamp(t * motion_.fps, 0.0, static_cast<double>(motion_.frames() - 1));
+  const int f0 = static_cast<int>(std::floor(x)), f1 = std::min(f0 + 1, motion_.frames() - 1);
+  const double w = x - f0;
+  const bodies::Joints j0 = skinner_.pose(motion_.pose(f0), motion_.trans.row(f0).transpose()).joints;
+  const bodies::Joints j1 = skinner_.pose(motion_.pose(f1), motion_.trans.row(f1).transpose()).joints;
+  bodies::Joints out;
+  for (int k = 0; k < bodies::kNumJoints; ++k)
+    out.row(k) = (layout_.world_from_body * ((1 - w) * j0.row(k) + w * j1.row(k)).transpose()).transpose();
+  return out;
+}
+
+const bodies::PosedBody& World::posed(int frame) {
+  // Slices of one sweep (and the sweeps of one frame) reuse a handful of motion frames.
+  for (const auto& [f, body] : posed_cache_)
+    if (f == frame) return body;
+  posed_cache_.emplace_back(frame, skinner_.pose(motion_.pose(frame), motion_.trans.row(frame).transpose()));
+  return posed_cache_.back().second;
+}
+
+void World::skin(double t) {
+  // Evict here, never inside posed(): the two references below must stay valid.
+  while (posed_cache_.size() > 14) posed_cache_.pop_front();
+  const double x = std::clamp(t * motion_.fps, 0.0, static_cast<double>(motion_.frames() - 1));
+  const int f0 = static_cast<int>(std::floor(x)), f1 = std::min(f0 + 1, motion_.frames() - 1);
+  const double w = x - f0;
+  const bodies::PosedBody& a = posed(f0);
+  const bodies::PosedBody& b = posed(f1);
+  const Eigen::Matrix3d R = layout_.world_from_body.linear();
+  const Eigen::Vector3d T = layout_.world_from_body.translation();
+  for (Eigen::Index i = 0; i < a.vertices.rows(); ++i) {
+    const Eigen::Vector3d p = (1.0 - w) * a.vertices.row(i).transpose() + w * b.vertices.row(i).transpose();
+    const Eigen::Vector3d q = R * p + T;
+    for (int d = 0; d < 3; ++d) vertices_[3 * i + d] = static_cast<float>(q[d]);
+  }
+  full_->update_vertices(subject_in_full_, vertices_.data());
+  subject_->update_vertices(subject_alone_, vertices_.data());
+
+  // The kinematic proxy follows the pelvis.
+  if (physics_->proxy_mocap >= 0) {
+    const Eigen::Vector3d pelvis = layout_.world_from_body * a.joints.row(0).transpose();
+    double* m = physics_->data->mocap_pos + 3 * physics_->proxy_mocap;
+    m[0] = pelvis.x();
+    m[1] = pelvis.y();
+  }
+}
+
+void World::pose(double t) {
+  skin(t);
+  // Rigid poses: reuse those of an already simulated time, else step physics to t.
+  const std::vector<Eigen::Isometry3d>* poses = nullptr;
+  for (const auto& [time, p] : pose_cache_)
+    if (time == t) poses = &p;
+  if (!poses) {
+    while (physics_->data->time + 0.5 * physics_->model->opt.timestep < t)
+      mj_step(physics_->model, physics_->data);
+    std::vector<Eigen::Isometry3d> p;
+    for (size_t k = 0; k < dynamic_boxes_.size(); ++k) {
+      const int id = physics_->box_body[k];
+      const auto& box = layout_.boxes[dynamic_boxes_[k].first];
+      Eigen::Isometry3d body = Eigen::Isometry3d::Identity();
+      const double* x = physics_->data->xpos + 3 * id;
+      const double* q = physics_->data->xquat + 4 * id;
+      body.translate(Eigen::Vector3d(x[0], x[1], x[2]));
+      body.rotate(Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
+      // MuJoCo's body sits at the box centre; the mesh origin is the base centre.
+      p.push_back(body * Eigen::Translation3d(0, 0, -box.size.z() / 2));
+    }
+    if (pose_cache_.size() > 512) pose_cache_.erase(pose_cache_.begin(), pose_cache_.begin() + 256);
+    pose_cache_.emplace_back(t, std::move(p));
+    poses = &pose_cache_.back().second;
+  }
+  for (size_t k = 0; k < dynamic_boxes_.size(); ++k) full_->set_pose(dynamic_boxes_[k].second, (*poses)[k]);
+}
+
+}  // namespace bml::sim

@@ -1,0 +1,7 @@
+bml_add_test(bezier_chain_test.cpp LIBS bml::capture LABELS unit)
+bml_add_test(tad_test.cpp LIBS bml::capture LABELS unit)
+bml_add_test(resample_test.cpp LIBS bml::capture LABELS unit)
+bml_add_test(levels_test.cpp LIBS bml::capture LABELS unit)
+bml_add_test(representation_test.cpp LIBS bml::capture LABELS unit)
+bml_add_test(compression_study_test.cpp LIBS bml::capture LABELS unit)
+bml_add_test(resample_torch_test.cpp LIBS bml::capture_torch LABELS unit)

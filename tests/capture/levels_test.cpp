@@ -1,0 +1,105 @@
+#include "bml/capture/levels.hpp"
+
+#include <gtest/gtest.h>
+
+#include "bml/capture/resample.hpp"
+#include "bml/capture/synthetic_motion.hpp"
+
+namespace bml::capture {
+namespace {
+
+Trajectory window(int frames, uint64_t index) {
+  SyntheticMotionOptions options;
+  options.frames = frames;
+  return synthetic_motion(options, 21, index);
+}
+
+TEST(Levels, DefaultScheduleGivesEightSixteenThirtyTwoTokens) {
+  const LevelBuilder builder(LevelSchedule{});
+  const std::vector<Trajectory> targets = builder.targets(window(32, 0));
+  ASSERT_EQ(targets.size(), 3u);
+  EXPECT_EQ(targets[0].rows(), 8);
+  EXPECT_EQ(targets[1].rows(), 16);
+  EXPECT_EQ(targets[2].rows(), 32);
+  for (const Trajectory& t : targets) EXPECT_EQ(t.cols(), 24 * 9);
+  EXPECT_EQ(builder.resample_to_next(0).rows(), 48);
+  EXPECT_EQ(builder.resample_to_next(0).cols(), 24);
+}
+
+TEST(Levels, FineLevelIsTheFrameChainAndChannelsAreAnchorInOut) {
+  const Trajectory w = window(16, 1);
+  LevelSchedule schedule;
+  schedule.frames = 16;
+  const LevelBuilder builder(schedule);
+  const std::vector<Trajectory> targets = builder.targets(w);
+  ASSERT_EQ(targets.back().rows(), 16);
+  const BezierChain fine = fit_natural_chain(w);
+  for (int t = 0; t < 16; ++t) {
+    for (int k = 0; k < 24; ++k) {
+      const auto cell = targets.back().row(t).segment<9>(9 * k);
+      EXPECT_EQ(cell.segment<3>(0), w.row(t).segment<3>(3 * k));
+      EXPECT_EQ(cell.segment<3>(3), fine.in_handles.row(t).segment<3>(3 * k));
+      EXPECT_EQ(cell.segment<3>(6), fine.out_handles.row(t).segment<3>(3 * k));
+    }
+  }
+}
+
+TEST(Levels, OffsetsRoundTripAndAreSmall) {
+  LevelSchedule schedule;
+  schedule.handles_as_offsets = true;
+  const LevelBuilder builder(schedule);
+  const Trajectory w = window(32, 2);
+  const std::vector<BezierChain> chains = builder.chains(w);
+  const std::vector<Trajectory> targets = builder.targets(w);
+  for (int l = 0; l < builder.levels(); ++l) {
+    const BezierChain back = unpack_level(builder.knots(l), targets[l], true);
+    EXPECT_LT((back.in_handles - chains[l].in_handles).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((back.out_handles - chains[l].out_handles).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  EXPECT_LT(targets[0].col(3).cwiseAbs().maxCoeff(), targets[0].col(0).cwiseAbs().maxCoeff() + 1);
+}
+
+TEST(Levels, AnyStrideSetAndWindowLength) {
+  LevelSchedule schedule;
+  schedule.frames = 30;
+  schedule.strides = {8, 4, 2, 1};
+  const LevelBuilder builder(schedule);
+  const std::vector<BezierChain> chains = builder.chains(window(30, 3));
+  ASSERT_EQ(chains.size(), 4u);
+  EXPECT_EQ(chains[0].size(), 4);
+  EXPECT_EQ(chains[3].size(), 30);
+  // Nested P1 knots: resampling each level onto the next keeps its curve.
+  for (int l = 0; l + 1 < builder.levels(); ++l) {
+    const BezierChain up = resample(chains[l], builder.resample_to_next(l), builder.knots(l + 1));
+    EXPECT_LT((sample_frames(up, 30) - sample_frames(chains[l], 30)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  EXPECT_THROW(builder.chains(window(32, 3)), std::invalid_argument);
+  LevelSchedule bad;
+  bad.strides = {2, 4, 1};
+  EXPECT_THROW(LevelBuilder{bad}, std::invalid_argument);
+}
+
+TEST(Levels, EndHandleMaskDropsOnlyTheUnusedHandles) {
+  const Trajectory mask = end_handle_mask(8, 2);
+  EXPECT_EQ(mask.sum(), 8 * 18 - 2 * 2 * 3);
+  EXPECT_EQ(mask.row(0).segment<3>(3).sum(), 0.0);
+  EXPECT_EQ(mask.row(0).segment<3>(12).sum(), 0.0);
+  EXPECT_EQ(mask.row(7).segment<3>(6).sum(), 0.0);
+  EXPECT_EQ(mask.row(0).segment<3>(6).sum(), 3.0);
+  EXPECT_EQ(mask.row(7).segment<3>(3).sum(), 3.0);
+}
+
+TEST(Levels, CoarserLevelsLoseMoreDetail) {
+  const LevelBuilder builder(LevelSchedule{});
+  double previous = -1.0;
+  const Trajectory w = window(32, 4);
+  const std::vector<BezierChain> chains = builder.chains(w);
+  for (int l = builder.levels() - 1; l >= 0; --l) {
+    const double err = (sample_frames(chains[l], 32) - w).norm();
+    EXPECT_GT(err, previous);
+    previous = err;
+  }
+}
+
+}  // namespace
+}  // namespace bml::capture

@@ -1,0 +1,5 @@
+bml_add_test(cli_test.cpp LIBS bml::core LABELS integration)
+add_dependencies(eval_cli_test bmlicap)
+bml_add_test(pipeline_test.cpp LIBS bml::eval LABELS integration)
+bml_add_test(metrics_test.cpp LIBS bml::eval)
+bml_add_test(evaluate_test.cpp LIBS bml::eval bml::core LABELS unit)

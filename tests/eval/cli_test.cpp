@@ -1,0 +1,148 @@
+// The bmlicap binary as a user runs it: exit codes, one-line located errors,
+// no output directory left behind by a bad config, and --help everywhere.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "bml/core/files.hpp"
+#include "bml/testsupport/shared_data.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result bmlicap(const std::string& args) {
+  const char* bin = std::getenv("BML_BINARY_DIR");
+  const std::string cmd = std::string(bin ? bin : "build") + "/bin/bmlicap " + args + " 2>&1 </dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path write(const fs::path& dir, const std::string& name, const std::string& text) {
+  std::ofstream(dir / name) << text;
+  return dir / name;
+}
+
+const char* kGood =
+    "run:\n  stages: [representation_study]\nmotion:\n  source: synthetic\n  clips: 2\n  frames: 64\n";
+
+TEST(Cli, HelpDescribesEveryCommand) {
+  const Result top = bmlicap("--help");
+  EXPECT_EQ(top.code, 0);
+  for (const char* cmd : {"run", "bench", "inspect", "verify"}) {
+    EXPECT_NE(top.output.find(cmd), std::string::npos) << cmd;
+    const Result sub = bmlicap(std::string(cmd) + " --help");
+    EXPECT_EQ(sub.code, 0) << cmd;
+    EXPECT_GT(sub.output.size(), 100u) << cmd;
+  }
+}
+
+TEST(Cli, UnknownCommandIsUsageError) {
+  EXPECT_EQ(bmlicap("frobnicate").code, 2);
+}
+
+TEST(Cli, TypoInConfigKeyExits2WithLocationAndNoOutput) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "typo.yaml", std::string(kGood) + "representation_study:\n  windw: 16\n");
+  const Result r = bmlicap("run " + cfg.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("typo.yaml:8:3: representation_study.windw: unknown key (did you mean 'window'?)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, StringWhereNumberBelongsExits2WithLocationAndNoOutput) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "type.yaml", std::string(kGood) + "representation_study:\n  window: wide\n");
+  const Result r = bmlicap("run " + cfg.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("type.yaml:8:11: representation_study.window: expected an integer, got 'wide'"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, MissingAssetFileExits2WithLocationAndNoOutput) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg =
+      write(dir, "asset.yaml",
+            "run:\n  stages: [representation_study]\nmotion:\n  source: bvh\n  file: clips/none.bvh\n");
+  const Result r = bmlicap("run " + cfg.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("asset.yaml:5:9: motion.file: file not found:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, OverrideErrorsAreLocatedOnTheCommandLine) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "ok.yaml", kGood);
+  const Result r =
+      bmlicap("run " + cfg.string() + " --set motion.clips=lots --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set motion.clips=lots: motion.clips: expected an integer"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, RunWritesResolvedConfigAndVerifiableManifest) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "ok.yaml", kGood);
+  const fs::path out = dir / "out";
+  const Result r = bmlicap("run " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "resolved_config.yaml"));
+  EXPECT_TRUE(fs::exists(out / "representation_study.csv"));
+  EXPECT_EQ(bmlicap("verify " + out.string()).code, 0);
+
+  // The resolved config reproduces the run.
+  const Result again =
+      bmlicap("run " + (out / "resolved_config.yaml").string() + " --out " + (dir / "again").string());
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_EQ(bml::read_file(out / "representation_study.csv"),
+            bml::read_file(dir / "again" / "representation_study.csv"));
+
+  // A second run into the same directory is refused; a corrupted file is named by verify.
+  EXPECT_EQ(bmlicap("run " + cfg.string() + " --out " + out.string()).code, 2);
+  bml::write_file_atomic(out / "representation_study.csv", "tampered");
+  const Result v = bmlicap("verify " + out.string());
+  EXPECT_EQ(v.code, 1);
+  EXPECT_NE(v.output.find("corrupt: representation_study.csv"), std::string::npos) << v.output;
+}
+
+TEST(Cli, InspectConfigPrintsResolvedValues) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "ok.yaml", kGood);
+  const Result r = bmlicap("inspect config " + cfg.string() + " --set representation_study.window=16");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("window: 16"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("seed: 20261212"), std::string::npos) << r.output;
+  const Result s = bmlicap("inspect config --schema");
+  EXPECT_NE(s.output.find("representation_study.window"), std::string::npos) << s.output;
+}
+
+TEST(Cli, BenchJsonHoldsEveryPrintedFigure) {
+  const auto dir = bml::test::scratch_dir();
+  const Result r = bmlicap("bench core --json " + (dir / "b.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string json = bml::read_file(dir / "b.json");
+  for (const char* name : {"rng: philox4x32 stream uniforms", "sha256 throughput"}) {
+    EXPECT_NE(r.output.find(name), std::string::npos);
+    EXPECT_NE(json.find(name), std::string::npos);
+  }
+  EXPECT_NE(json.find("\"ratio\""), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,2 @@
+bml_add_test(layout_test.cpp LIBS bml::scenes)
+bml_add_test(mjcf_scene_test.cpp LIBS bml::scenes mujoco::mujoco)

@@ -1,0 +1,84 @@
+#include "bml/scenes/layout.hpp"
+
+#include <gtest/gtest.h>
+
+#include "bml/core/error.hpp"
+#include "bml/scenes/primitives.hpp"
+
+namespace {
+
+bml::scenes::SceneSpec spec() {
+  bml::scenes::SceneSpec s;
+  s.clutter.count = 25;
+  return s;
+}
+
+TEST(Layout, IsAPureFunctionOfSeedAndSequence) {
+  const auto s = spec();
+  const bml::sensors::SensorSpec sensor;
+  const auto a = bml::scenes::sample_layout(s, sensor, 7, 3), b = bml::scenes::sample_layout(s, sensor, 7, 3);
+  const auto c = bml::scenes::sample_layout(s, sensor, 7, 4);
+  EXPECT_TRUE(a.world_from_body.isApprox(b.world_from_body));
+  ASSERT_EQ(a.boxes.size(), b.boxes.size());
+  for (size_t i = 0; i < a.boxes.size(); ++i)
+    EXPECT_TRUE(a.boxes[i].world_from_box.isApprox(b.boxes[i].world_from_box));
+  EXPECT_FALSE(a.world_from_body.isApprox(c.world_from_body));
+}
+
+TEST(Layout, RespectsRangesAndKeepsClutterOffTheSubject) {
+  auto s = spec();
+  s.subject.min_distance_m = 6;
+  s.subject.max_distance_m = 12;
+  s.mount.min_height_m = 1.0;
+  s.mount.max_height_m = 2.0;
+  const bml::sensors::SensorSpec sensor;
+  for (uint64_t i = 0; i < 20; ++i) {
+    const auto l = bml::scenes::sample_layout(s, sensor, 1, i);
+    EXPECT_GE(l.subject_distance_m, 6);
+    EXPECT_LE(l.subject_distance_m, 12);
+    const double h = l.world_from_sensor.translation().z();
+    EXPECT_GE(h, 1.0);
+    EXPECT_LE(h, 2.0);
+    EXPECT_EQ(static_cast<int>(l.boxes.size()), s.clutter.count);
+    const Eigen::Vector3d subject = l.world_from_body.translation();
+    for (const auto& b : l.boxes)
+      EXPECT_GT((b.world_from_box.translation() - subject).head<2>().norm(), 4.0 + s.clutter.keep_out_m)
+          << b.name;
+  }
+}
+
+TEST(Layout, OcclusionWallStandsBetweenSensorAndSubject) {
+  const auto s = spec();
+  const auto l = bml::scenes::sample_layout(s, bml::sensors::SensorSpec{}, 2, 0);
+  const auto wall = bml::scenes::occluder_wall(s, l, 1.0);
+  const Eigen::Vector2d sensor = l.world_from_sensor.translation().head<2>();
+  const Eigen::Vector2d subject = l.world_from_body.translation().head<2>();
+  const Eigen::Vector2d w = wall.world_from_box.translation().head<2>();
+  EXPECT_NEAR((sensor - w).norm() + (w - subject).norm(), (sensor - subject).norm(), 1e-6);
+  EXPECT_DOUBLE_EQ(wall.size.z(), 1.0);
+  EXPECT_TRUE(wall.controlled);
+}
+
+TEST(Layout, InvalidCombinationsAreRefused) {
+  auto s = spec();
+  s.subject.min_distance_m = 20;
+  s.subject.max_distance_m = 10;
+  EXPECT_THROW(bml::scenes::validate(s), bml::InputError);
+  s = spec();
+  s.occluders.push_back({});
+  s.occluders[0].size_m = {1, 2};
+  EXPECT_THROW(bml::scenes::validate(s), bml::InputError);
+}
+
+TEST(Primitives, BoxAndGroundMeshes) {
+  const auto box = bml::scenes::box_mesh({2, 1, 3});
+  EXPECT_EQ(box.vertex_count(), 8u);
+  EXPECT_EQ(box.triangle_count(), 12u);
+  float zmax = 0;
+  for (size_t i = 0; i < 8; ++i) zmax = std::max(zmax, box.vertices[3 * i + 2]);
+  EXPECT_FLOAT_EQ(zmax, 3.0f);
+  const auto ground = bml::scenes::ground_mesh(10, 4);
+  EXPECT_EQ(ground.triangle_count(), 32u);
+}
+
+}  // namespace

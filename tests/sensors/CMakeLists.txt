@@ -1,0 +1,8 @@
+bml_add_test(builtin_sensors_test.cpp LIBS bml::sensors LABELS unit)
+bml_add_test(calibration_test.cpp LIBS bml::sensors nlohmann_json::nlohmann_json yaml-cpp LABELS unit)
+bml_add_test(firing_schedule_test.cpp LIBS bml::sensors LABELS unit)
+bml_add_test(ray_caster_test.cpp LIBS bml::sensors LABELS unit)
+bml_add_test(sweep_test.cpp LIBS bml::sensors TBB::tbb LABELS unit)
+bml_add_test(noise_model_test.cpp LIBS bml::sensors LABELS unit)
+bml_add_test(range_image_test.cpp LIBS bml::sensors LABELS unit)
+bml_add_test(sensor_spec_test.cpp LIBS bml::sensors LABELS unit)

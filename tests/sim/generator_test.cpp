@@ -1,0 +1,174 @@
+#include "bml/sim/generator.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "bml/core/error.hpp"
+#include "bml/core/manifest.hpp"
+#include "bml/core/npy.hpp"
+#include "bml/dataset/pcd_io.hpp"
+#include "bml/testsupport/shared_data.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bml::sim::GeneratorConfig small_config() {
+  bml::sim::GeneratorConfig c;
+  c.dataset.seed = 99;
+  c.dataset.sequences = 3;
+  c.dataset.frames = 4;
+  c.dataset.slices = 8;
+  c.sensor.model = "vlp-16";
+  c.scene.clutter.count = 4;
+  c.scene.subject.min_distance_m = 4;
+  c.scene.subject.max_distance_m = 6;
+  c.scene.subject.motion_fps = 30;
+  c.scene.subject.actions = {"walk"};
+  return c;
+}
+
+bml::sim::GenerateOptions options(const fs::path& out, int workers = 1) {
+  bml::sim::GenerateOptions o;
+  o.out = out;
+  o.workers = workers;
+  o.resolved_config_yaml = "dataset: {}\n";
+  return o;
+}
+
+std::vector<bml::ManifestEntry> entries(const fs::path& dir) {
+  return bml::Manifest::read(dir).files;
+}
+
+void expect_same(const fs::path& a, const fs::path& b) {
+  const auto ea = entries(a), eb = entries(b);
+  ASSERT_EQ(ea.size(), eb.size());
+  for (size_t i = 0; i < ea.size(); ++i) {
+    EXPECT_EQ(ea[i].path, eb[i].path);
+    EXPECT_EQ(ea[i].sha256, eb[i].sha256) << ea[i].path;
+  }
+}
+
+TEST(Generator, WritesPairedDataWithLabels) {
+  const auto dir = bml::test::scratch_dir();
+  const auto s = bml::sim::generate(small_config(), options(dir / "a"));
+  EXPECT_TRUE(s.complete);
+  EXPECT_EQ(s.generated, 3);
+  const fs::path seq = dir / "a" / "seq_000000";
+  const auto motion = bml::npy::load_npz(seq / "motion.npz");
+  EXPECT_EQ(motion.at("poses").shape, (std::vector<size_t>{4, 72}));
+  EXPECT_EQ(motion.at("joints").shape, (std::vector<size_t>{4, 24, 3}));
+  EXPECT_EQ(motion.at("occlusion").shape, (std::vector<size_t>{4}));
+  const auto human = bml::dataset::read_pcd(seq / "human" / "000000.pcd");
+  const auto frame = bml::dataset::read_pcd(seq / "frames" / "000000.pcd");
+  EXPECT_GT(human.size(), 20u);
+  EXPECT_GT(frame.size(), human.size());
+  // Human points sit near the subject's joints (sensor frame).
+  const auto joints = motion.at("joints").as_double();
+  double cx = 0, cy = 0;
+  for (size_t i = 0; i < human.size(); ++i) {
+    cx += human.x[i] / human.size();
+    cy += human.y[i] / human.size();
+  }
+  EXPECT_NEAR(cx, joints[0], 0.5);
+  EXPECT_NEAR(cy, joints[1], 0.5);
+  for (auto p : human.part) EXPECT_GE(p, 0);
+  EXPECT_TRUE(bml::verify_manifest(dir / "a").ok());
+}
+
+TEST(Generator, SameBytesWhateverTheWorkersShardsOrInterruption) {
+  const auto dir = bml::test::scratch_dir();
+  const auto c = small_config();
+  bml::sim::generate(c, options(dir / "one", 1));
+  bml::sim::generate(c, options(dir / "two", 2));
+  expect_same(dir / "one", dir / "two");
+
+  // The union of shards equals the unsharded run.
+  for (int k = 0; k < 2; ++k) {
+    auto o = options(dir / "shards");
+    o.shard_index = k;
+    o.shard_count = 2;
+    const auto s = bml::sim::generate(c, o);
+    EXPECT_EQ(s.complete, k == 1);
+  }
+  expect_same(dir / "one", dir / "shards");
+
+  // A sequence left unfinished (no sequence.json) is redone by --resume.
+  fs::copy(dir / "one", dir / "resumed", fs::copy_options::recursive);
+  fs::remove(dir / "resumed" / "seq_000001" / "sequence.json");
+  fs::remove(dir / "resumed" / "seq_000001" / "motion.npz");
+  fs::remove(dir / "resumed" / "manifest.json");
+  auto o = options(dir / "resumed");
+  o.resume = true;
+  const auto s = bml::sim::generate(c, o);
+  EXPECT_EQ(s.generated, 1);
+  EXPECT_EQ(s.skipped, 2);
+  expect_same(dir / "one", dir / "resumed");
+}
+
+TEST(Generator, KilledRunResumesToTheSameBytes) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 4;
+  bml::sim::generate(c, options(dir / "reference"));
+
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    bml::sim::generate(c, options(dir / "killed"));
+    _exit(0);
+  }
+  // SIGKILL as soon as the first sequence is done.
+  for (int i = 0; i < 6000 && !fs::exists(dir / "killed" / "seq_000000" / "sequence.json"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_FALSE(fs::exists(dir / "killed" / "manifest.json"));
+  auto o = options(dir / "killed");
+  o.resume = true;
+  EXPECT_TRUE(bml::sim::generate(c, o).complete);
+  expect_same(dir / "reference", dir / "killed");
+}
+
+TEST(Generator, BadConfigIsRefusedBeforeAnythingIsWritten) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.sensor.model = "no-such-lidar";
+  EXPECT_THROW(bml::sim::generate(c, options(dir / "x")), bml::InputError);
+  EXPECT_FALSE(fs::exists(dir / "x"));
+  c = small_config();
+  c.scene.subject.actions = {"moonwalk"};
+  EXPECT_THROW(bml::sim::generate(c, options(dir / "y")), bml::InputError);
+  EXPECT_FALSE(fs::exists(dir / "y"));
+}
+
+TEST(Generator, DroppedFramesStayFlaggedAndEmpty) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 1;
+  c.dataset.frames = 12;
+  c.scene.frame_drops.probability = 0.5;
+  c.scene.frame_drops.mean_burst = 2;
+  bml::sim::generate(c, options(dir / "d"));
+  const auto motion = bml::npy::load_npz(dir / "d" / "seq_000000" / "motion.npz");
+  const auto dropped = motion.at("dropped").as_int64();
+  const auto points = motion.at("points").as_int64();
+  int n = 0;
+  for (size_t f = 0; f < dropped.size(); ++f) {
+    n += static_cast<int>(dropped[f]);
+    if (dropped[f])
+      EXPECT_EQ(points[f], 0);
+    else
+      EXPECT_GT(points[f], 0);
+  }
+  EXPECT_GT(n, 0);
+  EXPECT_LT(n, 12);
+}
+
+}  // namespace

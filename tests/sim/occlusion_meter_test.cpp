@@ -1,0 +1,80 @@
+#include "bml/sim/occlusion_meter.hpp"
+
+#include <gtest/gtest.h>
+
+#include "bml/bodies/procedural_motion.hpp"
+#include "bml/core/npy.hpp"
+#include "bml/scenes/layout.hpp"
+#include "bml/sensors/sensor_spec.hpp"
+#include "bml/sim/generator.hpp"
+#include "bml/testsupport/shared_data.hpp"
+
+namespace {
+
+TEST(OcclusionMeter, NoOccludersMeansNoOcclusionAndAWallOccludes) {
+  bml::scenes::SceneSpec scene;
+  scene.clutter.count = 0;
+  scene.subject.min_distance_m = scene.subject.max_distance_m = 6;
+  scene.mount.min_height_m = scene.mount.max_height_m = 1.0;
+  scene.mount.max_tilt_deg = 0;
+  bml::sensors::SensorSpec sensor;
+  sensor.model = "os1-64";
+  sensor.columns = 512;
+  const auto layout = bml::scenes::sample_layout(scene, sensor, 5, 0);
+  const auto body = bml::bodies::open_body();
+  bml::bodies::ProceduralOptions po;
+  po.duration = 1;
+  po.actions = {bml::bodies::Action::kIdle};
+  const auto motion = bml::bodies::procedural_motion(po, 1, 0).clip;
+  const auto model = bml::sensors::resolve_sensor(sensor);
+  const bml::sensors::FiringSchedule schedule(model);
+  const auto pose = [&](double) { return layout.world_from_sensor; };
+
+  bml::sim::World open(layout, body, motion, 500, 0.2, 0.5);
+  bml::sim::OcclusionMeter meter(schedule, 4);
+  const auto free = meter.measure(open, pose, 0, 0.0);
+  EXPECT_GT(free.unoccluded, 50);
+  EXPECT_EQ(free.visible, free.unoccluded);
+  EXPECT_DOUBLE_EQ(free.ratio, 0.0);
+
+  auto walled = layout;
+  walled.boxes.push_back(bml::scenes::occluder_wall(scene, layout, 1.0));
+  bml::sim::World blocked(walled, body, motion, 500, 0.2, 0.5);
+  const auto half = meter.measure(blocked, pose, 0, 0.0);
+  EXPECT_GT(half.ratio, 0.15);
+  EXPECT_LT(half.ratio, 0.95);
+  EXPECT_EQ(half.unoccluded, free.unoccluded);
+  // Feet (parts 7, 8, 10, 11) are behind a 1 m wall; the head (15) is not.
+  EXPECT_LT(half.part_visibility[10], 0.5);
+  EXPECT_GT(half.part_visibility[15], 0.8);
+}
+
+TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
+  const auto dir = bml::test::scratch_dir();
+  bml::sim::GeneratorConfig c;
+  c.dataset.seed = 3;
+  c.dataset.sequences = 2;
+  c.dataset.frames = 6;
+  c.dataset.slices = 4;
+  c.sensor.model = "os1-64";
+  c.sensor.columns = 512;
+  c.scene.clutter.count = 0;
+  c.scene.subject.min_distance_m = 5;
+  c.scene.subject.max_distance_m = 8;
+  c.scene.subject.actions = {"walk"};
+  c.scene.subject.motion_fps = 30;
+  c.scene.occlusion.target = 0.4;
+  c.scene.occlusion.probe_every = 2;
+  bml::sim::GenerateOptions o;
+  o.out = dir / "occ";
+  bml::sim::generate(c, o);
+  for (int s = 0; s < 2; ++s) {
+    const auto m = bml::npy::load_npz(dir / "occ" / bml::sim::sequence_name(s) / "motion.npz");
+    double mean = 0;
+    const auto occ = m.at("occlusion").as_double();
+    for (double v : occ) mean += v / occ.size();
+    EXPECT_NEAR(mean, 0.4, 0.05) << "sequence " << s;
+  }
+}
+
+}  // namespace
