@@ -11,7 +11,7 @@
 namespace bml::eval {
 
 void validate_representation_study(const RunConfig& config) {
-  if (config.motion.source != "synthetic" && config.motion.file.empty())
+  if (config.motion.source == "bvh" && config.motion.file.empty())
     throw InputError("motion.file: needed for motion.source '" + config.motion.source + "'");
   const auto known = capture::representation_names();
   for (const auto& name : config.representation_study.representations)

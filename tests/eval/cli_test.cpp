@@ -146,3 +146,20 @@ TEST(Cli, BenchJsonHoldsEveryPrintedFigure) {
 }
 
 }  // namespace
+
+namespace {
+
+// The README's main job, on its embedded defaults.
+TEST(Cli, QuickstartRunsEveryStage) {
+  const auto dir = bml::test::scratch_dir();
+  const char* src = std::getenv("BML_SOURCE_DIR");
+  const fs::path config = fs::path(src ? src : ".") / "configs" / "quickstart.yaml";
+  const Result r = bmlicap("run " + config.string() + " --out " + (dir / "q").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "q" / "dataset" / "manifest.json"));
+  EXPECT_TRUE(fs::exists(dir / "q" / "representation_study.md"));
+  EXPECT_EQ(bmlicap("verify " + (dir / "q").string()).code, 0);
+  EXPECT_EQ(bmlicap("verify " + (dir / "q" / "dataset").string()).code, 0);
+}
+
+}  // namespace
