@@ -3,7 +3,7 @@
 // points on uniform knots over [0, T-1], end knots repeated degree + 1 times.
 #include <Eigen/Core>
 
-#include "bml/capture/representation.hpp"
+#include "one_channel_representation.hpp"
 
 namespace bml::capture {
 
@@ -11,13 +11,11 @@ namespace bml::capture {
 // by Cox-de Boor.
 Eigen::MatrixXd bspline_basis(int frames, int controls);
 
-class BsplineLeastSquares : public Representation {
+class BsplineLeastSquares : public OneChannelRepresentation {
  public:
   std::string name() const override { return "bspline"; }
-  int channels() const override { return 1; }
   // At least 4 control points (a cubic), at most one per frame.
   int units_for(int frames, int units) const override;
-  int stored_points(int frames, int units) const override { return units_for(frames, units); }
   Coded encode(const Trajectory& window, int units) const override;
   Trajectory decode(const Coded& coded) const override;
 };
