@@ -144,12 +144,8 @@ void run(bml::bench::Report& report) {
   bs::RayCaster world({false, 0, true});
   bs::DemoScene ws = bs::build_demo_scene(world, 24);
   const bs::FiringSchedule schedule(m);
-  std::vector<float> posed;
-  const bs::WorldAtTime walk = [&](double t, bs::RayCaster& c) {
-    ws.body.pose(static_cast<float>(6.0 * t),
-                 ws.body.position + Eigen::Vector3f(0, 1.5f * static_cast<float>(t), 0), posed);
-    c.update_vertices(ws.figure, posed.data());
-  };
+  const bs::WorldAtTime walk = bs::walking_figure(ws, 1.5, true);
+  const bs::WorldAtTime walk_all = bs::walking_figure(ws, 1.5, false);
   const Eigen::Isometry3d mount(Eigen::Translation3d(0, 0, 1.2));
   const bs::SensorPoseAtTime pose = [&](double) { return mount; };
   bs::Sweep clean(schedule, nullptr);
@@ -168,6 +164,14 @@ void run(bml::bench::Report& report) {
                 clean.run(world, walk, pose, rolling).size());
   report.compare("sweep: rolling shutter, 64 slices, deforming figure", 1.0 / t_roll, "static world, 1 slice",
                  1.0 / t_still, "sweeps/s", true, note);
+  bs::SweepOptions unculled = rolling;
+  unculled.cull = false;
+  const auto [t_culled, t_unculled] = alternate("sweep culled / unculled", roll, [&] {
+    unculled.start_time_s = 0.1 * static_cast<double>(frame++);
+    clean.run(world, walk_all, pose, unculled);
+  });
+  report.compare("sweep: slice culling of the figure", 1.0 / t_culled, "figure posed every slice",
+                 1.0 / t_unculled, "sweeps/s", true);
   const bs::NoiseModel noise(bs::NoiseConfig{}, m, 1);
   bs::Sweep noisy(schedule, &noise);
   const auto [t_noisy, t_plain] = alternate(

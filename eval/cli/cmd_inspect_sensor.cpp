@@ -126,12 +126,7 @@ void run(const Options& o) {
   // The demo scene, the figure walking across at 1.5 m/s, the sensor 1.2 m up.
   bs::RayCaster caster;
   bs::DemoScene scene = bs::build_demo_scene(caster, 24);
-  std::vector<float> posed;
-  const bs::WorldAtTime world = [&](double t, bs::RayCaster& c) {
-    scene.body.pose(static_cast<float>(6.0 * t), scene.body.position + Eigen::Vector3f(0, 1.5f * t, 0),
-                    posed);
-    c.update_vertices(scene.figure, posed.data());
-  };
+  const bs::WorldAtTime world = bs::walking_figure(scene, 1.5);
   const Eigen::Isometry3d mount(Eigen::Translation3d(0, 0, 1.2));
   const bs::SensorPoseAtTime pose = [&](double) { return mount; };
   const bs::FiringSchedule schedule(m);

@@ -1,6 +1,7 @@
 #include "bml/sensors/demo_scene.hpp"
 
 #include <cmath>
+#include <memory>
 
 namespace bml::sensors {
 
@@ -96,6 +97,35 @@ void DemoFigure::pose(float phase, const Eigen::Vector3f& at, std::vector<float>
     out[3 * i + 1] = w.y();
     out[3 * i + 2] = w.z();
   }
+}
+
+Eigen::AlignedBox3d DemoFigure::bounds(const Eigen::Vector3f& at) const {
+  Eigen::AlignedBox3d box;
+  for (const PartSpec& p : kParts) {
+    if (p.swing == 0.0f) {
+      box.extend((p.centre - p.radii + at).cast<double>());
+      box.extend((p.centre + p.radii + at).cast<double>());
+      continue;
+    }
+    const double reach = (p.centre - p.pivot).norm() + p.radii.maxCoeff();
+    const Eigen::Vector3d c = (p.pivot + at).cast<double>();
+    box.extend(c - Eigen::Vector3d::Constant(reach));
+    box.extend(c + Eigen::Vector3d::Constant(reach));
+  }
+  return box;
+}
+
+WorldAtTime walking_figure(DemoScene& scene, double speed_m_s, bool cull) {
+  auto posed = std::make_shared<std::vector<float>>();
+  return [&scene, speed_m_s, cull, posed](const Slice& slice, RayCaster& caster) {
+    const Eigen::Vector3f at =
+        scene.body.position + Eigen::Vector3f(0, static_cast<float>(speed_m_s * slice.t), 0);
+    const bool visible = !cull || slice.may_reach(scene.body.bounds(at));
+    caster.set_enabled(scene.figure, visible);
+    if (!visible) return;
+    scene.body.pose(static_cast<float>(6.0 * slice.t), at, *posed);
+    caster.update_vertices(scene.figure, posed->data());
+  };
 }
 
 DemoScene build_demo_scene(RayCaster& caster, int occluders) {

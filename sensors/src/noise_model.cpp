@@ -90,6 +90,19 @@ NoiseDraws NoiseModel::draws(uint64_t frame) const {
   return {Stream(seed_, frame, "noise/jitter"), Stream(seed_, frame, "noise/return")};
 }
 
+double NoiseModel::max_direction_error_rad() const {
+  double e = 0.0;
+  // unit_at() >= 2^-33, so the Box-Muller radius is below sqrt(66 ln 2) = 6.77 sigma.
+  if (config_.enabled && config_.angular_jitter) e += 6.8 * config_.jitter_sigma_deg * kDeg;
+  if (footprint_enabled()) {
+    double fp = 0.0;
+    for (const auto& beam : footprints_)
+      for (const auto& s : beam) fp = std::max<double>(fp, std::hypot(s.offset_h, s.offset_v));
+    e += fp;
+  }
+  return e;
+}
+
 Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, uint64_t frame, uint64_t ray) const {
   return jitter(dir, draws(frame), ray);
 }

@@ -11,6 +11,7 @@
 
 #include <bml/core/error.hpp>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -36,6 +37,7 @@ struct Entry {
   size_t vertex_count = 0;
   Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
   SurfaceLabels labels;
+  bool enabled = true;
 };
 
 }  // namespace
@@ -143,8 +145,9 @@ struct RayCaster::Impl {
     const Entry& e = entries[id];
     Eigen::Vector3f n(ngx, ngy, ngz);
     if (e.kind == Kind::Rigid) n = e.rotation * n;
-    n.normalize();
-    if (n.x() * dx + n.y() * dy + n.z() * dz > 0.0f) n = -n;
+    // Unit length, facing the ray.
+    const float sign = n.x() * dx + n.y() * dy + n.z() * dz > 0.0f ? -1.0f : 1.0f;
+    n *= sign / std::sqrt(n.squaredNorm());
     h.distance = tfar;
     h.geometry = static_cast<GeometryId>(id);
     h.primitive = prim;
@@ -187,23 +190,37 @@ struct RayCaster::Impl {
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRayHit16 p;
     alignas(64) int valid[16];
+    // Fields Embree never writes are set once; full packets copy 16 lanes at a time.
+    for (size_t k = 0; k < 16; ++k) {
+      p.ray.tnear[k] = 0.0f;
+      p.ray.time[k] = 0.0f;
+      p.ray.mask[k] = ~0u;
+      p.ray.id[k] = static_cast<unsigned>(k);
+      p.ray.flags[k] = 0;
+    }
     for (size_t s = b; s < e; s += 16) {
       const size_t n = std::min<size_t>(16, e - s);
+      if (n == 16) {
+        std::memcpy(p.ray.org_x, &r.ox[s], sizeof p.ray.org_x);
+        std::memcpy(p.ray.org_y, &r.oy[s], sizeof p.ray.org_y);
+        std::memcpy(p.ray.org_z, &r.oz[s], sizeof p.ray.org_z);
+        std::memcpy(p.ray.dir_x, &r.dx[s], sizeof p.ray.dir_x);
+        std::memcpy(p.ray.dir_y, &r.dy[s], sizeof p.ray.dir_y);
+        std::memcpy(p.ray.dir_z, &r.dz[s], sizeof p.ray.dir_z);
+      } else {
+        for (size_t k = 0; k < 16; ++k) {
+          const size_t i = s + std::min(k, n - 1);
+          p.ray.org_x[k] = r.ox[i];
+          p.ray.org_y[k] = r.oy[i];
+          p.ray.org_z[k] = r.oz[i];
+          p.ray.dir_x[k] = r.dx[i];
+          p.ray.dir_y[k] = r.dy[i];
+          p.ray.dir_z[k] = r.dz[i];
+        }
+      }
       for (size_t k = 0; k < 16; ++k) {
-        const size_t i = s + std::min(k, n - 1);
         valid[k] = k < n ? -1 : 0;
-        p.ray.org_x[k] = r.ox[i];
-        p.ray.org_y[k] = r.oy[i];
-        p.ray.org_z[k] = r.oz[i];
-        p.ray.dir_x[k] = r.dx[i];
-        p.ray.dir_y[k] = r.dy[i];
-        p.ray.dir_z[k] = r.dz[i];
-        p.ray.tnear[k] = 0.0f;
         p.ray.tfar[k] = tfar;
-        p.ray.time[k] = 0.0f;
-        p.ray.mask[k] = ~0u;
-        p.ray.id[k] = static_cast<unsigned>(k);
-        p.ray.flags[k] = 0;
         p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
@@ -277,6 +294,36 @@ void RayCaster::update_vertices(GeometryId id, const float* xyz) {
   rtcCommitGeometry(e.geometry);
 }
 
+void RayCaster::set_enabled(GeometryId id, bool enabled) {
+  if (id < 0 || static_cast<size_t>(id) >= impl_->entries.size())
+    throw InputError("ray caster: no geometry " + std::to_string(id));
+  Entry& e = impl_->entries[id];
+  if (e.enabled == enabled) return;
+  e.enabled = enabled;
+  if (enabled) {
+    rtcEnableGeometry(e.geometry);
+  } else {
+    rtcDisableGeometry(e.geometry);
+  }
+}
+
+bool RayCaster::enabled(GeometryId id) const {
+  return impl_->entries.at(id).enabled;
+}
+
+Eigen::AlignedBox3d RayCaster::bounds() const {
+  Eigen::AlignedBox3d box;
+  bool any = false;
+  for (const auto& e : impl_->entries) any = any || e.enabled;
+  if (!any) return box;
+  alignas(16) RTCBounds b;
+  rtcGetSceneBounds(impl_->scene, &b);
+  if (!(b.lower_x <= b.upper_x)) return box;
+  box.extend(Eigen::Vector3d(b.lower_x, b.lower_y, b.lower_z));
+  box.extend(Eigen::Vector3d(b.upper_x, b.upper_y, b.upper_z));
+  return box;
+}
+
 void RayCaster::commit() {
   impl_->arena.execute([&] { rtcCommitScene(impl_->scene); });
   impl_->check("committing the scene");
@@ -295,6 +342,21 @@ void RayCaster::cast(const RayBatch& rays, std::vector<Hit>& hits, size_t begin,
         impl_->cast_block(rays, hits, b, std::min(end, b + kGrain));
       }
     });
+  });
+}
+
+void RayCaster::cast_serial(const RayBatch& rays, std::vector<Hit>& hits, size_t begin, size_t end) const {
+  end = std::min(end, rays.size());
+  if (hits.size() < rays.size()) throw InputError("ray caster: hit buffer smaller than the ray batch");
+  if (begin < end) impl_->cast_block(rays, hits, begin, end);
+}
+
+void RayCaster::parallel(size_t n, size_t grain, const std::function<void(size_t, size_t)>& fn) const {
+  if (n == 0) return;
+  grain = std::max<size_t>(1, grain);
+  impl_->arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
+                      [&](const tbb::blocked_range<size_t>& r) { fn(r.begin(), r.end()); });
   });
 }
 

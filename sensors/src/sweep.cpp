@@ -40,55 +40,113 @@ struct Sweep::Impl {
     if (noise) max_returns = noise->max_returns();
   }
 
-  // World rays of local rays [r0, r1), with jitter and footprint sub-rays.
-  void make_world_rays(const RayBatch& local, size_t r0, size_t r1,
-                       const std::vector<Eigen::Isometry3d>& column_pose, int c0, const NoiseDraws* draws) {
-    const size_t n = r1 - r0;
-    world.resize(n * subs);
-    const size_t nb = schedule.beams();
-    // Column poses in float, once per column.
+  // Column poses of a slice in float, once per column.
+  void set_column_poses(const std::vector<Eigen::Isometry3d>& column_pose) {
     rotation.resize(column_pose.size());
     translation.resize(column_pose.size());
     for (size_t c = 0; c < column_pose.size(); ++c) {
       rotation[c] = column_pose[c].linear().cast<float>();
       translation[c] = column_pose[c].translation().cast<float>();
     }
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& rr) {
-      for (size_t k = rr.begin(); k != rr.end(); ++k) {
-        const size_t i = r0 + k;
-        const size_t c = local.column[i] - c0;
-        const Eigen::Matrix3f& rot = rotation[c];
-        const Eigen::Vector3f org =
-            rot * Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i]) + translation[c];
-        Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
-        if (noise) d = noise->jitter(d, *draws, i);
-        if (subs == 1) {
-          const Eigen::Vector3f dw = rot * d;
-          world.ox[k] = org.x();
-          world.oy[k] = org.y();
-          world.oz[k] = org.z();
-          world.dx[k] = dw.x();
-          world.dy[k] = dw.y();
-          world.dz[k] = dw.z();
-          continue;
-        }
-        // Footprint sub-rays span the divergence around the (jittered) direction.
-        Eigen::Vector3f eh = Eigen::Vector3f::UnitZ().cross(d);
-        eh = eh.squaredNorm() > 1e-12f ? eh.normalized() : Eigen::Vector3f::UnitY();
-        const Eigen::Vector3f ev = d.cross(eh);
-        const std::vector<FootprintSample>& fp = noise->footprint(static_cast<int>(i % nb));
-        for (size_t s = 0; s < subs; ++s) {
-          const Eigen::Vector3f dw = rot * (d + fp[s].offset_h * eh + fp[s].offset_v * ev).normalized();
-          const size_t j = k * subs + s;
-          world.ox[j] = org.x();
-          world.oy[j] = org.y();
-          world.oz[j] = org.z();
-          world.dx[j] = dw.x();
-          world.dy[j] = dw.y();
-          world.dz[j] = dw.z();
-        }
+  }
+
+  // World rays of local rays r0 + [k0, k1) into world[k0 * subs, k1 * subs), with jitter and
+  // footprint sub-rays.
+  void make_world_rays(const RayBatch& local, size_t r0, size_t k0, size_t k1, int c0,
+                       const NoiseDraws* draws) {
+    const size_t nb = schedule.beams();
+    for (size_t k = k0; k != k1; ++k) {
+      const size_t i = r0 + k;
+      const size_t c = local.column[i] - c0;
+      const Eigen::Matrix3f& rot = rotation[c];
+      const Eigen::Vector3f org =
+          rot * Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i]) + translation[c];
+      Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
+      if (noise) d = noise->jitter(d, *draws, i);
+      if (subs == 1) {
+        const Eigen::Vector3f dw = rot * d;
+        world.ox[k] = org.x();
+        world.oy[k] = org.y();
+        world.oz[k] = org.z();
+        world.dx[k] = dw.x();
+        world.dy[k] = dw.y();
+        world.dz[k] = dw.z();
+        continue;
       }
-    });
+      // Footprint sub-rays span the divergence around the (jittered) direction.
+      Eigen::Vector3f eh = Eigen::Vector3f::UnitZ().cross(d);
+      eh = eh.squaredNorm() > 1e-12f ? eh.normalized() : Eigen::Vector3f::UnitY();
+      const Eigen::Vector3f ev = d.cross(eh);
+      const std::vector<FootprintSample>& fp = noise->footprint(static_cast<int>(i % nb));
+      for (size_t s = 0; s < subs; ++s) {
+        const Eigen::Vector3f dw = rot * (d + fp[s].offset_h * eh + fp[s].offset_v * ev).normalized();
+        const size_t j = k * subs + s;
+        world.ox[j] = org.x();
+        world.oy[j] = org.y();
+        world.oz[j] = org.z();
+        world.dx[j] = dw.x();
+        world.dy[j] = dw.y();
+        world.dz[j] = dw.z();
+      }
+    }
+  }
+
+  // Sectors of the nominal rays of every slice, computed once per slice layout (and per frame
+  // for non-repetitive patterns).
+  struct Sector {
+    double centre = 0.0, half_width = M_PI, max_elevation = M_PI / 2, max_origin = 0.0;
+  };
+  std::vector<Sector> sectors;
+  std::vector<int> sector_bounds;
+  uint64_t sector_frame = ~uint64_t{0};
+
+  const std::vector<Sector>& slice_sectors(const RayBatch& local, const std::vector<int>& bounds,
+                                           uint64_t frame) {
+    const bool repetitive = schedule.model().pattern.kind == ScanPattern::Kind::Spinning;
+    if (bounds == sector_bounds && (repetitive || frame == sector_frame)) return sectors;
+    sector_bounds = bounds;
+    sector_frame = frame;
+    sectors.assign(bounds.size() - 1, Sector{});
+    const size_t nb = schedule.beams();
+    for (size_t k = 0; k + 1 < bounds.size(); ++k) {
+      const size_t r0 = static_cast<size_t>(bounds[k]) * nb, r1 = static_cast<size_t>(bounds[k + 1]) * nb;
+      Sector& sec = sectors[k];
+      const double ref = std::atan2(local.dy[r0], local.dx[r0]);
+      double lo = 0.0, hi = 0.0, elev = 0.0, origin = 0.0;
+      for (size_t i = r0; i < r1; ++i) {
+        const double a = std::remainder(std::atan2(local.dy[i], local.dx[i]) - ref, 2.0 * M_PI);
+        lo = std::min(lo, a);
+        hi = std::max(hi, a);
+        elev = std::max(elev, std::abs(std::asin(std::clamp<double>(local.dz[i], -1.0, 1.0))));
+        origin = std::max<double>(origin, Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i]).norm());
+      }
+      sec.centre = ref + 0.5 * (lo + hi);
+      sec.half_width = hi - lo > M_PI ? M_PI : 0.5 * (hi - lo);
+      sec.max_elevation = elev;
+      sec.max_origin = origin;
+    }
+    return sectors;
+  }
+
+  // The reach test of slice k from its sector, the noise bound and the sensor's motion.
+  Slice make_slice(const Sector& sec, double t, int c0, int c1, const Eigen::Isometry3d& mid,
+                   const std::vector<Eigen::Isometry3d>& column_pose) const {
+    Slice s;
+    s.t = t;
+    s.first_column = c0;
+    s.end_column = c1;
+    s.sensor_from_world = mid.inverse();
+    double turn = 0.0, travel = 0.0;
+    for (const auto& p : column_pose) {
+      turn = std::max(turn, Eigen::AngleAxisd(mid.linear().transpose() * p.linear()).angle());
+      travel = std::max(travel, (p.translation() - mid.translation()).norm());
+    }
+    const double err = (noise ? noise->max_direction_error_rad() : 0.0) + turn;
+    const double c = std::cos(std::min(M_PI / 2, sec.max_elevation + err));
+    s.azimuth_centre = sec.centre;
+    s.azimuth_half_width = c < 0.05 || sec.half_width >= M_PI ? M_PI : sec.half_width + err / c + 1e-6;
+    s.position_margin_m = travel + sec.max_origin * (1.0 + turn) + 1e-4;
+    return s;
   }
 
   // Echoes of local ray i from its sub-ray hits, noise, and the reported point.
@@ -215,29 +273,61 @@ const PointFrame& Sweep::run(RayCaster& caster, const WorldAtTime& world, const 
   m.frame.columns = sch.columns();
   m.frame.rings = static_cast<int>(nb);
   const std::vector<int> bounds = slice_columns(options);
+  const auto& sectors = m.slice_sectors(local, bounds, options.frame);
   std::vector<Eigen::Isometry3d> column_pose;
   for (size_t k = 0; k + 1 < bounds.size(); ++k) {
     const int c0 = bounds[k], c1 = bounds[k + 1];
     // The world at the slice's mid time; the sensor at each column's time.
     const double t_mid = options.start_time_s + 0.5 * (sch.column_time(c0) + sch.column_time(c1 - 1));
-    if (world) world(t_mid, caster);
-    caster.commit();
     column_pose.resize(c1 - c0);
     for (int c = c0; c < c1; ++c) {
       column_pose[c - c0] =
           pose ? pose(options.start_time_s + sch.column_time(c)) : Eigen::Isometry3d::Identity();
     }
+    const Eigen::Isometry3d mid = pose ? pose(t_mid) : Eigen::Isometry3d::Identity();
+    const Slice slice = m.make_slice(sectors[k], t_mid, c0, c1, mid, column_pose);
+    if (options.region && !slice.may_reach(*options.region)) continue;
+    if (world) world(slice, caster);
+    caster.commit();
+    if (options.cull && !slice.may_reach(caster.bounds())) continue;
+
+    // Rays, casts and echoes of the slice in one parallel pass, then appended in ray order.
     const size_t r0 = static_cast<size_t>(c0) * nb, n = static_cast<size_t>(c1 - c0) * nb;
-    m.make_world_rays(local, r0, r0 + n, column_pose, c0, &draws);
+    m.set_column_poses(column_pose);
+    m.world.resize(n * m.subs);
     m.hits.resize(m.world.size());
-    caster.cast(m.world, m.hits);
     m.pending.resize(n * m.max_returns);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 512), [&](const tbb::blocked_range<size_t>& rr) {
-      for (size_t k2 = rr.begin(); k2 != rr.end(); ++k2) m.resolve(caster, local, r0 + k2, k2, &draws);
+    caster.parallel(n, 256, [&](size_t k0, size_t k1) {
+      m.make_world_rays(local, r0, k0, k1, c0, &draws);
+      caster.cast_serial(m.world, m.hits, k0 * m.subs, k1 * m.subs);
+      for (size_t k2 = k0; k2 != k1; ++k2) m.resolve(caster, local, r0 + k2, k2, &draws);
     });
     m.append(local, r0, n);
   }
   return m.frame;
+}
+
+bool Slice::may_reach(const Eigen::AlignedBox3d& world_box) const {
+  if (world_box.isEmpty()) return false;
+  if (azimuth_half_width >= M_PI) return true;
+  // The circle around the box's corners projected on the sensor's XY plane, widened by the
+  // margin, seen from the sensor's Z axis.
+  Eigen::Vector2d corner[8];
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 8; ++k) {
+    corner[k] =
+        (sensor_from_world * world_box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k))).head<2>();
+    centre += corner[k] / 8.0;
+  }
+  double r = 0.0;
+  for (const auto& p : corner) r = std::max(r, (p - centre).norm());
+  r += position_margin_m;
+  const Eigen::Vector2d c = centre;
+  const double dxy = c.norm();
+  if (dxy <= r) return true;
+  const double half = std::asin(r / dxy);
+  const double d = std::remainder(std::atan2(c.y(), c.x()) - azimuth_centre, 2.0 * M_PI);
+  return std::abs(d) <= half + azimuth_half_width;
 }
 
 }  // namespace bml::sensors

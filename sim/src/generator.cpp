@@ -179,7 +179,8 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     o.frame = static_cast<uint64_t>(f);
     o.start_time_s = t0;
     const sensors::PointFrame& frame = sweep.run(
-        world->full(), [&](double t, sensors::RayCaster&) { world->pose(t); }, sensor_pose, o);
+        world->full(), [&](const sensors::Slice& slice, sensors::RayCaster&) { world->pose(slice); },
+        sensor_pose, o);
     dataset::PointCloud cloud = to_cloud(frame);
     sensors::RangeImage range_image;
     if (c.output.range_exr) range_image = sensors::make_range_image(frame, model);

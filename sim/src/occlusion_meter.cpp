@@ -3,7 +3,7 @@
 namespace bml::sim {
 
 OcclusionMeter::OcclusionMeter(const sensors::FiringSchedule& schedule, int slices)
-    : sweep_(schedule, nullptr), slices_(slices) {}
+    : sweep_(schedule, nullptr), slices_(slices), period_s_(schedule.frame_period_s()) {}
 
 OcclusionSample OcclusionMeter::measure(World& world, const sensors::SensorPoseAtTime& pose, uint64_t frame,
                                         double start_time_s) {
@@ -12,7 +12,9 @@ OcclusionSample OcclusionMeter::measure(World& world, const sensors::SensorPoseA
   o.per_column = slices_ == 0;
   o.frame = frame;
   o.start_time_s = start_time_s;
-  const auto world_at = [&](double t, sensors::RayCaster&) { world.pose(t); };
+  // Only rays that can reach the subject can count.
+  o.region = world.subject_bounds(start_time_s, start_time_s + period_s_);
+  const auto world_at = [&](const sensors::Slice& slice, sensors::RayCaster&) { world.pose(slice); };
 
   // Subject returns per part, with and without the other geometry.
   std::array<int, 24> with{}, without{};

@@ -137,12 +137,29 @@ bodies::Joints World::joints_world(double t) const {
   return out;
 }
 
-const bodies::PosedBody& World::posed(int frame) {
+const World::Posed& World::posed(int frame) {
   // Slices of one sweep (and the sweeps of one frame) reuse a handful of motion frames.
-  for (const auto& [f, body] : posed_cache_)
-    if (f == frame) return body;
-  posed_cache_.emplace_back(frame, skinner_.pose(motion_.pose(frame), motion_.trans.row(frame).transpose()));
-  return posed_cache_.back().second;
+  for (const auto& p : posed_cache_)
+    if (p.frame == frame) return p;
+  Posed p{frame, skinner_.pose(motion_.pose(frame), motion_.trans.row(frame).transpose()), {}};
+  for (Eigen::Index i = 0; i < p.body.vertices.rows(); ++i) p.box.extend(p.body.vertices.row(i).transpose());
+  posed_cache_.push_back(std::move(p));
+  return posed_cache_.back();
+}
+
+Eigen::AlignedBox3d World::subject_bounds(double t0, double t1) {
+  while (posed_cache_.size() > 14) posed_cache_.pop_front();
+  const double last = static_cast<double>(motion_.frames() - 1);
+  const int f0 = static_cast<int>(std::floor(std::clamp(t0 * motion_.fps, 0.0, last)));
+  const int f1 = static_cast<int>(std::ceil(std::clamp(t1 * motion_.fps, 0.0, last)));
+  // Blended vertices stay inside the union of the boxes of the frames around them.
+  Eigen::AlignedBox3d body;
+  for (int f = f0; f <= f1; ++f) body.extend(posed(f).box);
+  Eigen::AlignedBox3d world;
+  for (int k = 0; k < 8; ++k) {
+    world.extend(layout_.world_from_body * body.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+  }
+  return world;
 }
 
 void World::skin(double t) {
@@ -151,8 +168,8 @@ void World::skin(double t) {
   const double x = std::clamp(t * motion_.fps, 0.0, static_cast<double>(motion_.frames() - 1));
   const int f0 = static_cast<int>(std::floor(x)), f1 = std::min(f0 + 1, motion_.frames() - 1);
   const double w = x - f0;
-  const bodies::PosedBody& a = posed(f0);
-  const bodies::PosedBody& b = posed(f1);
+  const bodies::PosedBody& a = posed(f0).body;
+  const bodies::PosedBody& b = posed(f1).body;
   const Eigen::Matrix3d R = layout_.world_from_body.linear();
   const Eigen::Vector3d T = layout_.world_from_body.translation();
   for (Eigen::Index i = 0; i < a.vertices.rows(); ++i) {
@@ -162,18 +179,33 @@ void World::skin(double t) {
   }
   full_->update_vertices(subject_in_full_, vertices_.data());
   subject_->update_vertices(subject_alone_, vertices_.data());
+}
 
+void World::pose(double t) {
+  pose(t, nullptr);
+}
+
+void World::pose(const sensors::Slice& slice) {
+  pose(slice.t, &slice);
+}
+
+void World::pose(double t, const sensors::Slice* slice) {
+  const bool visible = !slice || slice->may_reach(subject_bounds(t, t));
+  full_->set_enabled(subject_in_full_, visible);
+  subject_->set_enabled(subject_alone_, visible);
+  if (visible) skin(t);
   // The kinematic proxy follows the pelvis.
   if (physics_->proxy_mocap >= 0) {
-    const Eigen::Vector3d pelvis = layout_.world_from_body * a.joints.row(0).transpose();
+    const int f = std::clamp(static_cast<int>(std::floor(t * motion_.fps)), 0, motion_.frames() - 1);
+    const Eigen::Vector3d pelvis = layout_.world_from_body * posed(f).body.joints.row(0).transpose();
     double* m = physics_->data->mocap_pos + 3 * physics_->proxy_mocap;
     m[0] = pelvis.x();
     m[1] = pelvis.y();
   }
+  place_rigid(t);
 }
 
-void World::pose(double t) {
-  skin(t);
+void World::place_rigid(double t) {
   // Rigid poses: reuse those of an already simulated time, else step physics to t.
   const std::vector<Eigen::Isometry3d>* poses = nullptr;
   for (const auto& [time, p] : pose_cache_)

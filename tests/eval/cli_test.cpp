@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "bml/core/files.hpp"
 #include "bml/testsupport/shared_data.hpp"
@@ -131,6 +132,40 @@ TEST(Cli, InspectConfigPrintsResolvedValues) {
   EXPECT_NE(r.output.find("seed: 20261212"), std::string::npos) << r.output;
   const Result s = bmlicap("inspect config --schema");
   EXPECT_NE(s.output.find("representation_study.window"), std::string::npos) << s.output;
+}
+
+TEST(Cli, InspectSensorWritesScanAndBeamTable) {
+  BML_REQUIRE_SHARED(meta, "sensors/ouster/2_0_0_os1-991913000010-64.json");
+  const auto dir = bml::test::scratch_dir();
+  const Result r = bmlicap("inspect sensor " + meta.string() + " --out " + (dir / "scan.png").string() +
+                           " --json " + (dir / "beams.json").string() + " --slices 16");
+  ASSERT_EQ(r.code, 0) << r.output;
+  // A PNG, and the beam table in the file's order.
+  const std::string png = bml::read_file(dir / "scan.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const auto j = nlohmann::json::parse(bml::read_file(dir / "beams.json"));
+  ASSERT_EQ(j["beams"].size(), 64u);
+  EXPECT_EQ(j["columns"].get<int>(), 1024);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 10.0, 1e-9);
+  const auto file = nlohmann::json::parse(bml::read_file(meta));
+  const auto& angles = file.contains("beam_intrinsics") ? file["beam_intrinsics"]["beam_altitude_angles"]
+                                                        : file["beam_altitude_angles"];
+  for (size_t b = 0; b < 64; ++b)
+    EXPECT_NEAR(j["beams"][b]["elevation_deg"].get<double>(), angles[b].get<double>(), 1e-6) << b;
+  for (const char* key : {"elevation_deg", "azimuth_offset_deg", "time_offset_s"})
+    EXPECT_TRUE(j["beams"][0].contains(key)) << key;
+}
+
+TEST(Cli, InspectSensorRefusesABadFileWithExitTwo) {
+  BML_REQUIRE_SHARED(bad, "sensors/ouster/malformed/complete_but_all_zeros_legacy.json");
+  const auto dir = bml::test::scratch_dir();
+  const Result r = bmlicap("inspect sensor " + bad.string() + " --out " + (dir / "scan.png").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("complete_but_all_zeros_legacy.json"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "scan.png"));
+  const Result unknown = bmlicap("inspect sensor os9-64 --out " + (dir / "x.png").string());
+  EXPECT_EQ(unknown.code, 2) << unknown.output;
 }
 
 TEST(Cli, BenchJsonHoldsEveryPrintedFigure) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "bml/core/rng.hpp"
 #include "bml/sensors/builtin_sensors.hpp"
 #include "bml/sensors/demo_scene.hpp"
 
@@ -52,7 +53,10 @@ TEST(Sweep, MovingPlateIsSmearedExactlyAsFiringTimesPredict) {
   const FiringSchedule schedule(m);
   ApproachingPlate scene;
   Sweep sweep(schedule, nullptr);
-  const WorldAtTime world = [&](double t, RayCaster& c) { c.set_pose(scene.plate, at(10.0 - kSpeed * t)); };
+  const WorldAtTime world = [&](const Slice& s, RayCaster& c) {
+    const double t = s.t;
+    c.set_pose(scene.plate, at(10.0 - kSpeed * t));
+  };
   const SensorPoseAtTime still = [](double) { return Eigen::Isometry3d::Identity(); };
 
   // Per-column mode: every point sits where the plate was when its column fired.
@@ -113,7 +117,8 @@ TEST(Sweep, WalkingFigureHitsLieOnTheFigureAtTheirFiringTime) {
   TriangleMesh mesh = fig.rest;
   mesh.vertices = posed;
   const GeometryId id = caster.add_deforming_mesh(mesh, l);
-  const WorldAtTime world = [&](double t, RayCaster& c) {
+  const WorldAtTime world = [&](const Slice& s, RayCaster& c) {
+    const double t = s.t;
     fig.pose(static_cast<float>(4.0 * t), position(t), posed);
     c.update_vertices(id, posed.data());
   };
@@ -173,6 +178,95 @@ TEST(Sweep, NoisyFrameDoesNotDependOnThreads) {
     ASSERT_EQ(a.column[i], b.column[i]);
     ASSERT_EQ(a.return_index[i], b.return_index[i]);
   }
+}
+
+// A sensor 1.5 m up that drives forward at 2 m/s and yaws at 1 rad/s.
+Eigen::Isometry3d moving_sensor(double t) {
+  Eigen::Isometry3d p = at(2.0 * t, 0.0, 1.5);
+  p.rotate(Eigen::AngleAxisd(1.0 * t, Eigen::Vector3d::UnitZ()));
+  return p;
+}
+
+TEST(Sweep, CullingLeavesTheFrameUnchanged) {
+  const SensorModel m = builtin_sensor("os1-64-1024x10");
+  const FiringSchedule schedule(m);
+  NoiseConfig cfg;
+  cfg.footprint = true;
+  cfg.jitter_sigma_deg = 0.05;
+  const NoiseModel noise(cfg, m, 7);
+  auto run = [&](bool cull) {
+    RayCaster caster;
+    DemoScene scene = build_demo_scene(caster, 24);
+    Sweep sweep(schedule, &noise);
+    SweepOptions o;
+    o.slices = 64;
+    o.frame = 2;
+    o.start_time_s = 0.2;
+    o.cull = cull;
+    int posed = 0;
+    const WorldAtTime walk = walking_figure(scene, 1.5, cull);
+    const WorldAtTime counted = [&](const Slice& s, RayCaster& c) {
+      walk(s, c);
+      posed += c.enabled(scene.figure);
+    };
+    PointFrame f = sweep.run(caster, counted, moving_sensor, o);
+    return std::make_pair(f, posed);
+  };
+  const auto [culled, posed_culled] = run(true);
+  const auto [full, posed_full] = run(false);
+  EXPECT_EQ(posed_full, 64);
+  EXPECT_LE(posed_culled, 12);
+  EXPECT_GE(posed_culled, 1);
+  ASSERT_GT(full.size(), 10000u);
+  ASSERT_EQ(culled.size(), full.size());
+  size_t human = 0;
+  for (size_t i = 0; i < full.size(); ++i) {
+    ASSERT_EQ(culled.range[i], full.range[i]) << i;
+    ASSERT_EQ(culled.x[i], full.x[i]) << i;
+    ASSERT_EQ(culled.semantic[i], full.semantic[i]) << i;
+    human += full.semantic[i] == static_cast<uint8_t>(SemanticClass::Human);
+  }
+  EXPECT_GT(human, 100u);
+}
+
+TEST(Sweep, MayReachIsConservativeAndNarrow) {
+  const SensorModel m = builtin_sensor("os1-64-1024x10");
+  const FiringSchedule schedule(m);
+  NoiseConfig cfg;
+  cfg.jitter_sigma_deg = 0.1;
+  const NoiseModel noise(cfg, m, 3);
+  Stream rng(11, 0, "test/boxes");
+  int reached = 0, slices = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    // A random box 2-15 m away, 0.1-1.5 m in size.
+    const double r = rng.uniform(2.0, 15.0), a = rng.uniform(-M_PI, M_PI);
+    const Eigen::Vector3f half(static_cast<float>(rng.uniform(0.05, 0.75)),
+                               static_cast<float>(rng.uniform(0.05, 0.75)),
+                               static_cast<float>(rng.uniform(0.05, 0.75)));
+    const Eigen::Vector3f centre(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)),
+                                 static_cast<float>(rng.uniform(0.0, 2.5)));
+    RayCaster caster;
+    caster.add_static_mesh(make_box(centre, half), SurfaceLabels{});
+    caster.commit();
+    const Eigen::AlignedBox3d box((centre - half).cast<double>(), (centre + half).cast<double>());
+    std::vector<bool> may(1024, false);
+    Sweep sweep(schedule, &noise);
+    SweepOptions o;
+    o.slices = 128;
+    o.cull = false;
+    const WorldAtTime record = [&](const Slice& s, RayCaster&) {
+      const bool hit = s.may_reach(box);
+      for (int c = s.first_column; c < s.end_column; ++c) may[c] = hit;
+      reached += hit;
+      ++slices;
+    };
+    const PointFrame& f = sweep.run(caster, record, moving_sensor, o);
+    ASSERT_GT(f.size(), 0u) << trial;
+    for (size_t i = 0; i < f.size(); ++i)
+      ASSERT_TRUE(may[f.column[i]]) << "trial " << trial << " point " << i;
+  }
+  // Boxes of at most 1.5 m at >= 2 m span far fewer than half of the slices.
+  EXPECT_LT(reached, slices / 4);
 }
 
 TEST(Sweep, SliceBoundariesCoverTheFrame) {

@@ -140,6 +140,8 @@ class NoiseModel {
   bool footprint_enabled() const { return config_.enabled && config_.footprint; }
   const std::vector<FootprintSample>& footprint(int beam) const { return footprints_[beam]; }
   int max_returns() const;
+  // Upper bound of the angle between a nominal beam and any ray cast for it (jitter + footprint).
+  double max_direction_error_rad() const;
 
   NoiseDraws draws(uint64_t frame) const;
   // The ray direction after angular jitter (unchanged when off).

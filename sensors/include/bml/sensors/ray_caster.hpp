@@ -9,6 +9,7 @@
 #include <bml/sensors/firing_schedule.hpp>
 #include <bml/sensors/triangle_mesh.hpp>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -65,11 +66,20 @@ class RayCaster {
   void set_pose(GeometryId id, const Eigen::Isometry3d& world_from_mesh);
   // New positions (xyz per vertex, same count as at creation); refitted on commit().
   void update_vertices(GeometryId id, const float* xyz);
+  // A disabled geometry is invisible to rays (and left out of bounds()) after the next commit().
+  void set_enabled(GeometryId id, bool enabled);
+  bool enabled(GeometryId id) const;
   void commit();
+  // World bounds of the committed, enabled geometry (empty when there is none).
+  Eigen::AlignedBox3d bounds() const;
 
   // Casts rays [begin, end) of `rays` (world frame) into hits[begin, end); hits is resized to
   // rays.size() when smaller. Parallel over packets of 16.
   void cast(const RayBatch& rays, std::vector<Hit>& hits, size_t begin = 0, size_t end = SIZE_MAX) const;
+  // The same on the calling thread only; hits must already hold rays.size() entries.
+  void cast_serial(const RayBatch& rays, std::vector<Hit>& hits, size_t begin, size_t end) const;
+  // Runs fn(begin, end) over [0, n) in chunks of about `grain`, on the caster's threads.
+  void parallel(size_t n, size_t grain, const std::function<void(size_t, size_t)>& fn) const;
   HitLabels labels(const Hit& hit) const;
   const SurfaceLabels& surface(GeometryId id) const;
   size_t geometry_count() const;

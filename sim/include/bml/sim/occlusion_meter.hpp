@@ -27,6 +27,7 @@ class OcclusionMeter {
  private:
   sensors::Sweep sweep_;
   int slices_;
+  double period_s_;
 };
 
 }  // namespace bml::sim

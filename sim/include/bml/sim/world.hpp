@@ -7,6 +7,7 @@
 #include <bml/bodies/motion_clip.hpp>
 #include <bml/scenes/layout.hpp>
 #include <bml/sensors/ray_caster.hpp>
+#include <bml/sensors/sweep.hpp>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -26,11 +27,16 @@ class World {
   // Poses both casters for absolute time t. Times may repeat (the same slice of
   // another sweep) but never go backwards past the last new time.
   void pose(double t);
+  // The same for a sweep's slice; the subject is disabled (not skinned) in slices whose rays
+  // cannot reach it.
+  void pose(const sensors::Slice& slice);
 
   // Everything (ground, occluders, subject), and the subject alone (occlusion reference).
   sensors::RayCaster& full() { return *full_; }
   sensors::RayCaster& subject_only() { return *subject_; }
 
+  // World box holding the subject's mesh at every time in [t0, t1].
+  Eigen::AlignedBox3d subject_bounds(double t0, double t1);
   // Subject joints at time t in the world frame (24 x 3).
   bodies::Joints joints_world(double t) const;
   // The motion's pose and translation nearest to time t.
@@ -40,8 +46,15 @@ class World {
 
  private:
   struct Physics;
+  struct Posed {
+    int frame;
+    bodies::PosedBody body;
+    Eigen::AlignedBox3d box;  // of the vertices, body frame
+  };
+  void pose(double t, const sensors::Slice* slice);
   void skin(double t);
-  const bodies::PosedBody& posed(int frame);
+  void place_rigid(double t);
+  const Posed& posed(int frame);
 
   scenes::Layout layout_;
   std::shared_ptr<const bodies::BodyModel> body_;
@@ -52,7 +65,7 @@ class World {
   std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_boxes_;  // (layout box, geometry)
   std::unique_ptr<Physics> physics_;
   std::vector<float> vertices_;
-  std::deque<std::pair<int, bodies::PosedBody>> posed_cache_;
+  std::deque<Posed> posed_cache_;
   // Rigid poses per already simulated time, so repeated slice times reuse them.
   std::vector<std::pair<double, std::vector<Eigen::Isometry3d>>> pose_cache_;
 };
