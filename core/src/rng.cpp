@@ -55,6 +55,11 @@ uint32_t Stream::bits_at(uint64_t k) const {
   return draw(key_, sequence_, k);
 }
 
+std::array<uint32_t, 4> Stream::block_at(uint64_t b) const {
+  const auto words = block_of(key_, sequence_, b);
+  return {words[0], words[1], words[2], words[3]};
+}
+
 double Stream::uniform_at(uint64_t k) const {
   return to_unit(bits_at(2 * k), bits_at(2 * k + 1));
 }

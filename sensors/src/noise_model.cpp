@@ -117,8 +117,11 @@ Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, const NoiseDraws&
   const Stream& s = draws.jitter;
   const double sigma = config_.jitter_sigma_deg * kDeg;
   // Both Box-Muller outputs of one pair of uniforms.
-  const double u1 = unit_at(s, slot(ray, 0, kJitterA));
-  const double u2 = unit_at(s, slot(ray, 0, kJitterB));
+  // Slots A and B share one Philox block (slot groups are 8-aligned).
+  static_assert(kSlots % 4 == 0 && kJitterA == 0 && kJitterB == 1);
+  const auto words = s.block_at(slot(ray, 0, kJitterA) / 4);
+  const double u1 = (words[0] + 0.5) * 0x1.0p-32;
+  const double u2 = (words[1] + 0.5) * 0x1.0p-32;
   const double radius = sigma * std::sqrt(-2.0 * std::log(u1));
   const double a = radius * std::cos(2.0 * M_PI * u2), b = radius * std::sin(2.0 * M_PI * u2);
   // Two axes perpendicular to the ray.
@@ -214,19 +217,26 @@ NoisyReturn NoiseModel::apply(const Echo& echo, int beam, const NoiseDraws& draw
   out.kept = true;
   if (!config_.enabled) return out;
   const Stream& s = draws.ret;
+  // The echo's slots: range A/B in one Philox block, detection/dropout in the next (the same
+  // values as single draws of those slots).
+  static_assert(kSlots == 8 && kRangeA == 2 && kRangeB == 3 && kDetect == 4 && kDrop == 5);
+  const uint64_t block = slot(ray, return_index, kJitterA) / 4;
+  const auto unit = [](uint32_t w) { return (w + 0.5) * 0x1.0p-32; };
   // Bias and Gaussian range noise along the ray.
   if (config_.bias) out.range_m += bias_[beam];
   if (config_.range_noise) {
     const double sigma = range_sigma(echo.range_m, out.snr);
-    out.range_m += sigma * normal_at(s, slot(ray, return_index, kRangeA), slot(ray, return_index, kRangeB));
+    const auto w = s.block_at(block);
+    out.range_m += sigma * std::sqrt(-2.0 * std::log(unit(w[2]))) * std::cos(2.0 * M_PI * unit(w[3]));
   }
   // Detection from SNR and incidence, then random dropout.
-  if (config_.detection) {
-    const double p = detection_probability(out.snr, echo.cos_incidence);
-    if (p < 1.0 && unit_at(s, slot(ray, return_index, kDetect)) >= p) out.kept = false;
-  }
-  if (config_.dropout && unit_at(s, slot(ray, return_index, kDrop)) < config_.dropout_probability) {
-    out.kept = false;
+  if (config_.detection || config_.dropout) {
+    const auto w = s.block_at(block + 1);
+    if (config_.detection) {
+      const double p = detection_probability(out.snr, echo.cos_incidence);
+      if (p < 1.0 && unit(w[0]) >= p) out.kept = false;
+    }
+    if (config_.dropout && unit(w[1]) < config_.dropout_probability) out.kept = false;
   }
   if (config_.quantisation && quantum_ > 0.0) out.range_m = std::round(out.range_m / quantum_) * quantum_;
   if (config_.range_limits && (out.range_m < min_range_ || out.range_m > max_range_)) out.kept = false;

@@ -20,6 +20,7 @@
 #include <bml/scenes/layout.hpp>
 #include <bml/sensors/range_image.hpp>
 #include <bml/sim/occlusion_meter.hpp>
+#include <chrono>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -117,7 +118,39 @@ std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layou
 
 }  // namespace
 
-int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& dir) {
+GenerateTimings& GenerateTimings::operator+=(const GenerateTimings& o) {
+  setup += o.setup;
+  control += o.control;
+  world += o.world;
+  cast += o.cast;
+  occlusion += o.occlusion;
+  write += o.write;
+  return *this;
+}
+
+namespace {
+
+// Adds the seconds since construction (or the last lap) to the chosen field.
+class Lap {
+ public:
+  Lap() : last_(std::chrono::steady_clock::now()) {}
+  void to(double& field) {
+    const auto now = std::chrono::steady_clock::now();
+    field += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace
+
+int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& dir,
+                      GenerateTimings* timings) {
+  GenerateTimings local;
+  GenerateTimings& tm_ = timings ? *timings : local;
+  Lap lap;
   const uint64_t seed = c.dataset.seed;
   const sensors::SensorModel model = sensors::resolve_sensor(c.sensor);
   const sensors::FiringSchedule schedule(model);
@@ -130,6 +163,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       subject_motion(c, body->skinner(layout.beta), (frames + 1) * period, index);
   const auto sensor_pose = [&](double) { return layout.world_from_sensor; };
 
+  lap.to(tm_.setup);
   // Controlled occlusion: bisect the wall height until the probed mean hits the target.
   double wall = 0.0, probed = -1.0;
   if (c.scene.occlusion.target >= 0) {
@@ -158,6 +192,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     }
   }
 
+  lap.to(tm_.control);
   auto world = make_world(c, layout, body, motion, wall);
   OcclusionMeter meter(schedule, c.dataset.slices);
   sensors::Sweep sweep(schedule, &noise);
@@ -178,13 +213,23 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     o.per_column = c.dataset.slices == 0;
     o.frame = static_cast<uint64_t>(f);
     o.start_time_s = t0;
+    double world_s = 0;
     const sensors::PointFrame& frame = sweep.run(
-        world->full(), [&](const sensors::Slice& slice, sensors::RayCaster&) { world->pose(slice); },
+        world->full(),
+        [&](const sensors::Slice& slice, sensors::RayCaster&) {
+          Lap w;
+          world->pose(slice);
+          w.to(world_s);
+        },
         sensor_pose, o);
     dataset::PointCloud cloud = to_cloud(frame);
     sensors::RangeImage range_image;
     if (c.output.range_exr) range_image = sensors::make_range_image(frame, model);
+    lap.to(tm_.cast);
+    tm_.cast -= world_s;
+    tm_.world += world_s;
     const OcclusionSample occ = meter.measure(*world, sensor_pose, static_cast<uint64_t>(f), t0);
+    lap.to(tm_.occlusion);
     // A dropped frame keeps its slot and its ground truth, with no points.
     if (dropped[static_cast<size_t>(f)]) cloud = dataset::PointCloud{};
 
@@ -230,6 +275,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     visibility.insert(visibility.end(), occ.part_visibility.begin(), occ.part_visibility.end());
     points.push_back(static_cast<int64_t>(cloud.size()));
     human_points.push_back(static_cast<int64_t>(human.size()));
+    lap.to(tm_.write);
   }
 
   // Motion and labels of the sequence in the SMPL/AMASS convention plus our keys.
@@ -270,6 +316,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     meta["files"].push_back(
         {{"path", f}, {"sha256", sha256_file(dir / f)}, {"bytes", fs::file_size(dir / f)}});
   write_file_atomic(dir / "sequence.json", meta.dump(1) + "\n");
+  lap.to(tm_.write);
   return frames;
 }
 
@@ -330,11 +377,13 @@ GenerateSummary generate(const GeneratorConfig& c, const GenerateOptions& o) {
       const fs::path dir = o.out / sequence_name(todo[k]);
       std::error_code ec;
       fs::remove_all(dir, ec);  // an unfinished sequence is redone from scratch
-      const int frames = generate_sequence(c, todo[k], dir);
+      GenerateTimings t;
+      const int frames = generate_sequence(c, todo[k], dir, &t);
       progress.advance(static_cast<uint64_t>(frames));
       std::lock_guard lock(mu);
       ++summary.generated;
       summary.frames += frames;
+      summary.timings += t;
     });
   });
   progress.finish();

@@ -8,6 +8,7 @@
 // computed directly from its index (Stream::at), and the sequential API is just
 // a cursor over the same numbers. Child streams derive their name as
 // "parent/child" and keep the sequence index, e.g. "noise/range".
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -25,6 +26,8 @@ class Stream {
 
   // 32 random bits of draw k, without moving the cursor.
   uint32_t bits_at(uint64_t k) const;
+  // Draws 4b .. 4b + 3 at once (one Philox evaluation), without moving the cursor.
+  std::array<uint32_t, 4> block_at(uint64_t b) const;
   // Uniform [0, 1) double from draws 2k and 2k+1 (53 bits), without moving the cursor.
   double uniform_at(uint64_t k) const;
 
