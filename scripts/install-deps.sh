@@ -8,8 +8,9 @@ packages=(
   g++ cmake ninja-build pkg-config ccache clang-format clang-tidy clang libclang-rt-14-dev
   # simulation, ray casting, geometry and file formats
   libmujoco-dev libembree-dev libeigen3-dev libassimp-dev libopenexr-dev libpcl-dev libzip-dev
-  # networks; OpenBLAS with pthreads, or LibTorch falls back to reference BLAS (~30x slower)
-  libtorch-dev libopenblas0-pthread
+  # networks; OpenBLAS with pthreads, or LibTorch falls back to reference BLAS (~30x slower);
+  # Gloo headers for distributed training through c10d
+  libtorch-dev libopenblas0-pthread libgloo-dev
   # small libraries
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
   librandom123-dev libxxhash-dev libssl-dev libcairo2-dev

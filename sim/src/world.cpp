@@ -125,15 +125,12 @@ Eigen::Vector3d World::trans_at(double t) const {
 }
 
 bodies::Joints World::joints_world(double t) const {
-  // Joints of the two motion frames around t, blended linearly, then placed in the world.
-  const double x = std::clamp(t * motion_.fps, 0.0, static_cast<double>(motion_.frames() - 1));
-  const int f0 = static_cast<int>(std::floor(x)), f1 = std::min(f0 + 1, motion_.frames() - 1);
-  const double w = x - f0;
-  const bodies::Joints j0 = skinner_.pose(motion_.pose(f0), motion_.trans.row(f0).transpose()).joints;
-  const bodies::Joints j1 = skinner_.pose(motion_.pose(f1), motion_.trans.row(f1).transpose()).joints;
+  // FK of the same motion frame as pose_at(t), so that poses and joints agree exactly.
+  const int f = std::clamp(static_cast<int>(std::lround(t * motion_.fps)), 0, motion_.frames() - 1);
+  const bodies::Joints j = skinner_.pose(motion_.pose(f), motion_.trans.row(f).transpose()).joints;
   bodies::Joints out;
   for (int k = 0; k < bodies::kNumJoints; ++k)
-    out.row(k) = (layout_.world_from_body * ((1 - w) * j0.row(k) + w * j1.row(k)).transpose()).transpose();
+    out.row(k) = (layout_.world_from_body * j.row(k).transpose()).transpose();
   return out;
 }
 

@@ -48,4 +48,20 @@ inline Eigen::Vector3d world_to_body(const Eigen::Vector3d& p_world) {
   return body_to_world_rotation().transpose() * p_world;
 }
 
+// The capture networks see points in the sensor frame, so their SMPL root rotation lives in the
+// sensor-aligned body frame: the body frame whose axes relate to the sensor's as the body
+// frame's relate to the world's (x_sensor = z, y_sensor = x, z_sensor = y). With R_sb the
+// rotation of sensor_from_body, a dataset root rotation R becomes R' = R_wb^T R_sb R; FK with
+// R' then gives joints whose R_wb image is the sensor-frame skeleton about the pelvis.
+inline Eigen::Matrix3d root_to_sensor_aligned(const Eigen::Matrix3d& sensor_from_body,
+                                              const Eigen::Matrix3d& root) {
+  return body_to_world_rotation().transpose() * sensor_from_body * root;
+}
+
+// The inverse: a sensor-aligned root rotation back in the dataset's body frame.
+inline Eigen::Matrix3d root_from_sensor_aligned(const Eigen::Matrix3d& sensor_from_body,
+                                                const Eigen::Matrix3d& aligned_root) {
+  return sensor_from_body.transpose() * body_to_world_rotation() * aligned_root;
+}
+
 }  // namespace bml::bodies

@@ -37,7 +37,7 @@ class World {
 
   // World box holding the subject's mesh at every time in [t0, t1].
   Eigen::AlignedBox3d subject_bounds(double t0, double t1);
-  // Subject joints at time t in the world frame (24 x 3).
+  // Subject joints at time t in the world frame (24 x 3): FK of the motion frame of pose_at(t).
   bodies::Joints joints_world(double t) const;
   // The motion's pose and translation nearest to time t.
   bodies::Pose pose_at(double t) const;

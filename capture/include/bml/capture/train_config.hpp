@@ -1,0 +1,100 @@
+#pragma once
+// The config of `bmlicap train` / `infer` / `pretrain` (method doc §11, §15): model size and
+// switches, input pipeline, optimiser and loss weights. Plain data, no LibTorch, so the run
+// config can hold it; capture_torch turns it into modules.
+#include <bml/capture/window_dataset.hpp>
+#include <bml/core/config.hpp>
+#include <cstdint>
+#include <string>
+
+namespace bml::capture {
+
+struct TrainConfig {
+  // Model.
+  std::string model = "tiny";
+  std::string ik_feature = "pointnet";
+  std::string rot6d = "column";
+  bool mask_same_level_causal = false;
+  bool handles_as_offsets = false;
+  int refine_steps = 1;
+  cfg::FilePath encoder;  // pre-trained PointNet++ weights (bmlicap pretrain), optional
+  bool freeze_encoder = false;
+
+  // Input pipeline.
+  int window = 16;
+  int stride = 8;
+  int points = 512;
+  std::string sampling = "random";
+  std::string centering = "points";
+  std::string drop_fill = "repeat";
+  int infer_stride = 8;
+
+  // Optimisation.
+  int epochs = 30;
+  int batch = 8;
+  double lr = 2.5e-4;
+  double weight_decay = 1e-4;
+  std::string schedule = "cosine";
+  int warmup_steps = 50;
+  double grad_clip = 1.0;
+  uint64_t seed = 20261212;
+
+  // Loss.
+  double w_motion = 0.5;
+  double w_theta = 1.0;
+  double w_fk = 1.0;
+  std::string theta_loss = "rotmat";
+  std::string betas = "zero";
+  bool mask_end_handles = false;
+
+  // Pre-training of the encoder on single frames.
+  int pretrain_epochs = 10;
+  int pretrain_batch = 32;
+  double pretrain_lr = 1e-3;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("model", model, cfg::doc("network size").one_of({"tiny", "small", "paper"}));
+    v.field("ik_feature", ik_feature,
+            cfg::doc("per-frame feature fed to the IK solver").one_of({"pointnet", "tmt"}));
+    v.field("rot6d", rot6d, cfg::doc("6D rotation layout (never mix checkpoints)").one_of({"column", "row"}));
+    v.field("mask_same_level_causal", mask_same_level_causal,
+            cfg::doc("motion tokens also causal within their own level"));
+    v.field("handles_as_offsets", handles_as_offsets, cfg::doc("store handles as offsets from anchors"));
+    v.field("refine_steps", refine_steps, cfg::doc("TMT+MMA passes (1 = single pass)").range(1, 8));
+    v.field("encoder", encoder,
+            cfg::doc("pre-trained PointNet++ checkpoint (bmlicap pretrain); empty = none").existing());
+    v.field("freeze_encoder", freeze_encoder, cfg::doc("keep the pre-trained encoder fixed"));
+    v.field("window", window, cfg::doc("frames per window T (16 or 32 in the paper)").range(8, 256));
+    v.field("stride", stride, cfg::doc("frames between training window starts").range(1, 1024));
+    v.field("points", points, cfg::doc("points per frame N").range(16, 8192));
+    v.field("sampling", sampling, cfg::doc("resampling to N points").one_of({"random", "farthest"}));
+    v.field("centering", centering,
+            cfg::doc("window centring: points (estimated) or gt_pelvis (leaks ground truth)")
+                .one_of({"points", "gt_pelvis"}));
+    v.field("drop_fill", drop_fill, cfg::doc("dropped-frame placeholder").one_of({"zeros", "repeat"}));
+    v.field("infer_stride", infer_stride, cfg::doc("frames between inference window starts").range(1, 1024));
+    v.field("epochs", epochs, cfg::doc("training epochs").range(1, 100000));
+    v.field("batch", batch, cfg::doc("windows per batch (per process)").range(1, 4096));
+    v.field("lr", lr, cfg::doc("AdamW learning rate").range(1e-8, 1));
+    v.field("weight_decay", weight_decay, cfg::doc("AdamW weight decay").range(0, 1));
+    v.field("schedule", schedule, cfg::doc("learning-rate schedule").one_of({"cosine", "constant"}));
+    v.field("warmup_steps", warmup_steps, cfg::doc("linear warm-up steps").range(0, 1000000));
+    v.field("grad_clip", grad_clip, cfg::doc("gradient norm clip (0 = off)").range(0, 1e6));
+    v.field("seed", seed, cfg::doc("initialisation, sampling and shuffling seed"));
+    v.field("w_motion", w_motion, cfg::doc("weight of L_M").range(0, 1e6));
+    v.field("w_theta", w_theta, cfg::doc("weight of L_theta").range(0, 1e6));
+    v.field("w_fk", w_fk, cfg::doc("weight of L_FK").range(0, 1e6));
+    v.field("theta_loss", theta_loss, cfg::doc("L_theta on").one_of({"rotmat", "axis_angle"}));
+    v.field("betas", betas, cfg::doc("shape used for FK in the loss").one_of({"zero", "gt"}));
+    v.field("mask_end_handles", mask_end_handles, cfg::doc("drop unused end handles from L_M"));
+    v.field("pretrain_epochs", pretrain_epochs, cfg::doc("encoder pre-training epochs").range(1, 100000));
+    v.field("pretrain_batch", pretrain_batch, cfg::doc("frames per pre-training batch").range(1, 4096));
+    v.field("pretrain_lr", pretrain_lr, cfg::doc("pre-training learning rate").range(1e-8, 1));
+  }
+};
+
+// The window options of the training (stride = config.stride) or evaluation windows.
+WindowOptions window_options(const TrainConfig& config, int stride);
+
+}  // namespace bml::capture

@@ -1,0 +1,151 @@
+// `bmlicap infer`: sliding-window inference of a trained model over a dataset split.
+#include <torch/torch.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <bml/bodies/body_model.hpp>
+#include <bml/bodies/frames.hpp>
+#include <bml/bodies_torch/torch_body.hpp>
+#include <bml/core/config.hpp>
+#include <bml/core/error.hpp>
+#include <bml/core/npy.hpp>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "bml/capture_torch/checkpoint.hpp"
+#include "bml/capture_torch/stgcn.hpp"
+#include "bml/capture_torch/trainer.hpp"
+#include "training_common.hpp"
+
+namespace bml::capture_torch {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+Eigen::Matrix4d matrix4(const npy::Array& a) {
+  const std::vector<double> v = a.as_double();
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) m(r, k) = v[static_cast<size_t>(4 * r + k)];
+  return m;
+}
+
+}  // namespace
+
+InferSummary infer(const InferRun& run) {
+  at::set_num_threads(std::max(1, run.threads));
+  keep_freed_memory();
+  torch::NoGradGuard no_grad;
+  const CheckpointMeta meta = read_checkpoint_meta(run.checkpoint);
+  capture::TrainConfig c;
+  try {
+    cfg::read(cfg::parse(json::parse(meta.json).at("config").get<std::string>(), run.checkpoint.string()), c);
+  } catch (const json::exception& e) {
+    throw InputError(run.checkpoint.string() + ": not a bmlicap training checkpoint (" + e.what() + ")");
+  }
+  if (run.refine_steps > 0) c.refine_steps = run.refine_steps;
+  BmlicapModel model(model_config(c));
+  load_checkpoint(run.checkpoint, *model, nullptr, true);
+  model->eval();
+  const auto body_model = bodies::open_body();
+  const bodies::TorchBody body(*body_model);
+  // The rest pelvis of the zero shape: SMPL trans = pelvis - rest pelvis.
+  const torch::Tensor rest = body.rest_joints(torch::zeros({1, body.num_betas()})).to(torch::kDouble);
+  const double rest_pelvis[3] = {rest[0][0][0].item<double>(), rest[0][0][1].item<double>(),
+                                 rest[0][0][2].item<double>()};
+
+  const capture::WindowDataset data(run.data, capture::window_options(c, c.infer_stride),
+                                    split_of(run.split));
+  fs::create_directories(run.out);
+  InferSummary s;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t q = 0; q < data.sequences().size(); ++q) {
+    const std::string& name = data.sequences()[q];
+    const int frames = data.sequence_frames()[q];
+    const std::vector<capture::Window> windows = data.load_sequence(static_cast<int>(q));
+    if (windows.empty()) continue;
+    // Each frame keeps the prediction of the window where it is most central.
+    std::vector<double> centrality(static_cast<size_t>(frames), -std::numeric_limits<double>::infinity());
+    torch::Tensor joints = torch::zeros({frames, 24, 3}), rot = torch::zeros({frames, 24, 3, 3});
+    const int batch = std::max(1, c.batch);
+    for (size_t w0 = 0; w0 < windows.size(); w0 += static_cast<size_t>(batch)) {
+      std::vector<size_t> idx;
+      for (size_t i = w0; i < std::min(windows.size(), w0 + static_cast<size_t>(batch)); ++i)
+        idx.push_back(i);
+      const capture::Batch b = capture::assemble_batch(windows, idx);
+      const BmlicapOutput out = model->forward(to_tensor(b.points));
+      const torch::Tensor offset = to_tensor(b.offset);
+      for (size_t k = 0; k < idx.size(); ++k) {
+        const capture::Window& w = windows[idx[k]];
+        for (int t = 0; t < w.frames; ++t) {
+          if (w.padded[static_cast<size_t>(t)]) continue;
+          const int f = w.frame_index[static_cast<size_t>(t)];
+          const double score = -std::abs(t - 0.5 * (w.frames - 1));
+          if (score <= centrality[static_cast<size_t>(f)]) continue;
+          centrality[static_cast<size_t>(f)] = score;
+          const auto kk = static_cast<int64_t>(k);
+          joints[f] = out.joints[kk][t] + offset[kk][t].unsqueeze(0);
+          rot[f] = out.rotmats[kk][t];
+        }
+      }
+    }
+
+    // SMPL convention: root back in the dataset's body frame, trans from the predicted pelvis.
+    const npy::Archive motion = npy::load_npz(run.data / name / "motion.npz");
+    const Eigen::Matrix4d ws = matrix4(npy::require(motion, "world_from_sensor", name));
+    const Eigen::Matrix4d wb = matrix4(npy::require(motion, "world_from_body", name));
+    const Eigen::Matrix4d body_from_sensor = wb.inverse() * ws;
+    const Eigen::Matrix3d sensor_from_body = body_from_sensor.topLeftCorner<3, 3>().transpose();
+    const torch::Tensor fk = body.joints(rot, torch::zeros({frames, body.num_betas()})).to(torch::kDouble);
+    const torch::Tensor aa = matrix_to_axis_angle(rot).to(torch::kDouble).contiguous();
+    const torch::Tensor rd = rot.to(torch::kDouble).contiguous(), jd = joints.to(torch::kDouble).contiguous();
+    const auto aa_a = aa.accessor<double, 3>();
+    const auto r_a = rd.accessor<double, 4>();
+    const auto j_a = jd.accessor<double, 3>();
+    const torch::Tensor fkc = fk.contiguous();
+    const auto fk_a = fkc.accessor<double, 3>();
+    std::vector<double> poses, trans, pj, pfk;
+    for (int f = 0; f < frames; ++f) {
+      Eigen::Matrix3d r;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) r(a, b) = r_a[f][0][a][b];
+      const Eigen::AngleAxisd root(bodies::root_from_sensor_aligned(sensor_from_body, r));
+      for (int d = 0; d < 3; ++d) poses.push_back(root.angle() * root.axis()[d]);
+      for (int k = 1; k < 24; ++k)
+        for (int d = 0; d < 3; ++d) poses.push_back(aa_a[f][k][d]);
+      const Eigen::Vector3d pelvis(j_a[f][0][0], j_a[f][0][1], j_a[f][0][2]);
+      const Eigen::Vector3d pelvis_body = (body_from_sensor * pelvis.homogeneous()).head<3>();
+      for (int d = 0; d < 3; ++d) trans.push_back(pelvis_body[d] - rest_pelvis[d]);
+      for (int k = 0; k < 24; ++k) {
+        // FK about the pelvis in the sensor-aligned body frame, turned into the sensor frame.
+        const Eigen::Vector3d about(fk_a[f][k][0] - fk_a[f][0][0], fk_a[f][k][1] - fk_a[f][0][1],
+                                    fk_a[f][k][2] - fk_a[f][0][2]);
+        const Eigen::Vector3d p = bodies::body_to_world_rotation() * about + pelvis;
+        for (int d = 0; d < 3; ++d) {
+          pj.push_back(j_a[f][k][d]);
+          pfk.push_back(p[d]);
+        }
+      }
+    }
+    const size_t F = static_cast<size_t>(frames);
+    const npy::Array& fps = npy::require(motion, "fps", name);
+    npy::save_npz(
+        run.out / (name + ".npz"),
+        {{"poses", npy::Array::from_double({F, 72}, poses)},
+         {"trans", npy::Array::from_double({F, 3}, trans)},
+         {"betas", npy::Array::from_double({static_cast<size_t>(body.num_betas())},
+                                           std::vector<double>(static_cast<size_t>(body.num_betas()), 0.0))},
+         {"joints", npy::Array::from_double({F, 24, 3}, pj)},
+         {"joints_fk", npy::Array::from_double({F, 24, 3}, pfk)},
+         {"fps", npy::Array::from_double({}, fps.as_double())},
+         {"frames", npy::Array::from_int64({}, {frames})}});
+    ++s.sequences;
+    s.frames += frames;
+  }
+  s.seconds = seconds_since(t0);
+  return s;
+}
+
+}  // namespace bml::capture_torch

@@ -1,0 +1,103 @@
+#include "training_common.hpp"
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <algorithm>
+#include <bml/bodies_torch/torch_body.hpp>
+#include <bml/core/error.hpp>
+
+#include "bml/capture_torch/stgcn.hpp"
+
+namespace bml::capture_torch {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+BmlicapConfig model_config(const capture::TrainConfig& c) {
+  BmlicapConfig m = BmlicapConfig::preset(c.model);
+  m.schedule.frames = c.window;
+  m.schedule.handles_as_offsets = c.handles_as_offsets;
+  m.num_points = c.points;
+  // Fewer points than a stage's centroids: every point becomes a centroid.
+  int64_t available = c.points;
+  for (auto& stage : m.pointnet.stages) {
+    if (stage.group_all) continue;
+    stage.npoint = std::min<int64_t>(stage.npoint, available);
+    available = stage.npoint;
+  }
+  m.handles_as_offsets = c.handles_as_offsets;
+  m.mask_same_level_causal = c.mask_same_level_causal;
+  m.ik_feature = c.ik_feature == "tmt" ? IkFeature::kTmt : IkFeature::kPointNet;
+  m.rot6d = c.rot6d == "row" ? Rot6dConvention::kRow : Rot6dConvention::kColumn;
+  m.refine_steps = c.refine_steps;
+  return m;
+}
+
+LossOptions loss_options(const capture::TrainConfig& c) {
+  LossOptions l;
+  l.w_motion = c.w_motion;
+  l.w_theta = c.w_theta;
+  l.w_fk = c.w_fk;
+  l.theta = c.theta_loss == "axis_angle" ? ThetaLoss::kAxisAngle : ThetaLoss::kRotmat;
+  l.betas = c.betas == "gt" ? FkBetas::kGt : FkBetas::kZero;
+  l.mask_end_handles = c.mask_end_handles;
+  return l;
+}
+
+torch::Tensor to_tensor(const capture::FloatTensor& t) {
+  return torch::from_blob(const_cast<float*>(t.data.data()), t.shape, torch::kFloat).clone();
+}
+
+BatchTensors tensors(const capture::Batch& b) {
+  BatchTensors t;
+  t.points = to_tensor(b.points);
+  t.joints = to_tensor(b.joints);
+  t.rotmats = bodies::axis_angle_to_rotmat(to_tensor(b.poses));
+  t.betas = to_tensor(b.betas);
+  t.frame_mask = to_tensor(b.padded).neg().add(1.0);
+  for (const auto& l : b.targets) t.levels.push_back(to_tensor(l));
+  return t;
+}
+
+torch::Tensor root_aligned_errors(const torch::Tensor& pred, const torch::Tensor& gt) {
+  const auto p = pred - pred.select(-2, 0).unsqueeze(-2);
+  const auto g = gt - gt.select(-2, 0).unsqueeze(-2);
+  return (p - g).norm(2, -1);
+}
+
+torch::Tensor pa_errors(const torch::Tensor& pred, const torch::Tensor& gt) {
+  const auto x = pred.reshape({-1, pred.size(-2), 3}).to(torch::kDouble);
+  const auto y = gt.reshape({-1, gt.size(-2), 3}).to(torch::kDouble);
+  const auto xm = x.mean(1, true), ym = y.mean(1, true);
+  const auto x0 = x - xm, y0 = y - ym;
+  const auto h = x0.transpose(1, 2).matmul(y0);
+  auto svd = torch::svd(h);
+  const auto u = std::get<0>(svd), s = std::get<1>(svd), v = std::get<2>(svd);
+  auto d = torch::ones_like(s);
+  d.select(1, 2).copy_(torch::sign(torch::det(v.matmul(u.transpose(1, 2)))));
+  const auto r = v.matmul(torch::diag_embed(d)).matmul(u.transpose(1, 2));
+  const auto scale = (s * d).sum(1) / x0.pow(2).sum({1, 2});
+  const auto aligned = scale.view({-1, 1, 1}) * x0.matmul(r.transpose(1, 2)) + ym;
+  return (aligned - y).norm(2, -1).to(torch::kFloat).view(pred.sizes().slice(0, pred.dim() - 1));
+}
+
+// Keeps freed activations in the heap instead of returning them to the kernel after every step:
+// glibc maps big blocks afresh each time, and the page faults cost as much as the arithmetic.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
+capture::Split split_of(const std::string& s) {
+  if (s == "train") return capture::Split::kTrain;
+  if (s == "val") return capture::Split::kVal;
+  if (s == "all") return capture::Split::kAll;
+  throw InputError("--split: expected train, val or all, got '" + s + "'");
+}
+
+}  // namespace bml::capture_torch

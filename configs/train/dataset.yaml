@@ -1,0 +1,27 @@
+# A training set for the tiny model: 64 sequences x 64 frames (4096 frames, 10 Hz) of procedural
+# subjects 4-12 m from an OS1-64 x 1024, random occluders kept off the subject's path (so
+# occlusion stays low), rolling shutter and the full noise model. Human crops only.
+# `bmlicap generate --config configs/train/dataset.yaml --out data/train_tiny --workers 2`
+dataset:
+  seed: 7001
+  sequences: 64
+  frames: 64
+  slices: 32
+  val_fraction: 0.15
+
+sensor:
+  model: os1-64
+  columns: 1024
+
+scene:
+  clutter:
+    count: 12
+    keep_out_m: 1.5
+  subject:
+    path: random_walk
+    min_distance_m: 4
+    max_distance_m: 12
+    motion_fps: 30
+
+output:
+  frame_pcd: false

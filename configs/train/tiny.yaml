@@ -1,0 +1,13 @@
+# The tiny BMLiCap model on configs/train/dataset.yaml (2 cores, CPU):
+# `bmlicap train --config configs/train/tiny.yaml --data data/train_tiny --out out/train_tiny`
+model: tiny
+window: 16
+stride: 4
+points: 256
+sampling: random
+centering: points
+epochs: 12
+batch: 8
+lr: 1.0e-3
+schedule: cosine
+warmup_steps: 50

@@ -1,0 +1,203 @@
+#include "bml/capture_torch/trainer.hpp"
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "bml/capture_torch/bmlicap_model.hpp"
+#include "bml/capture_torch/checkpoint.hpp"
+#include "bml/core/error.hpp"
+#include "bml/core/files.hpp"
+#include "bml/core/npy.hpp"
+#include "bml/sim/generator.hpp"
+#include "bml/testsupport/shared_data.hpp"
+
+namespace bml::capture_torch {
+namespace {
+namespace fs = std::filesystem;
+
+// A small generated dataset: 5 sequences of 24 frames (one in val), a VLP-16 at 4-6 m.
+const fs::path& dataset_dir() {
+  static const fs::path dir = [] {
+    const char* bin = std::getenv("BML_BINARY_DIR");
+    const fs::path d = fs::path(bin ? bin : fs::temp_directory_path().string()) / "test-scratch" /
+                       ("trainer_dataset_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    sim::GeneratorConfig c;
+    c.dataset.seed = 77;
+    c.dataset.sequences = 5;
+    c.dataset.frames = 24;
+    c.dataset.slices = 8;
+    c.dataset.val_fraction = 0.3;
+    c.sensor.model = "os1-32";
+    c.sensor.columns = 512;
+    c.scene.clutter.count = 2;
+    c.scene.subject.min_distance_m = 4;
+    c.scene.subject.max_distance_m = 6;
+    c.scene.subject.motion_fps = 30;
+    c.output.frame_pcd = false;
+    sim::GenerateOptions o;
+    o.out = d;
+    o.workers = 2;
+    if (!sim::generate(c, o).complete) throw std::runtime_error("test dataset incomplete");
+    return d;
+  }();
+  return dir;
+}
+
+capture::TrainConfig small_config() {
+  capture::TrainConfig c;
+  c.model = "tiny";
+  c.window = 16;
+  c.stride = 8;
+  c.points = 64;
+  c.batch = 2;
+  c.epochs = 2;
+  c.warmup_steps = 2;
+  c.lr = 1e-3;
+  return c;
+}
+
+TrainRun run_in(const fs::path& out) {
+  TrainRun r;
+  r.data = dataset_dir();
+  r.out = out;
+  r.threads = 1;
+  r.quiet = true;
+  return r;
+}
+
+// Every parameter and buffer of two checkpoints, compared exactly.
+void expect_same_weights(const fs::path& a, const fs::path& b) {
+  BmlicapModel ma(BmlicapConfig::tiny()), mb(BmlicapConfig::tiny());
+  load_checkpoint(a, *ma);
+  load_checkpoint(b, *mb);
+  const auto pa = ma->named_parameters(), pb = mb->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& item : pa) ASSERT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  const auto ba = ma->named_buffers(), bb = mb->named_buffers();
+  for (const auto& item : ba) ASSERT_TRUE(torch::equal(item.value(), bb[item.key()])) << item.key();
+}
+
+TEST(Trainer, WritesCheckpointsAndMetricsAndLearns) {
+  const fs::path out = test::scratch_dir() / "run";
+  capture::TrainConfig c = small_config();
+  c.epochs = 3;
+  const TrainSummary s = train(c, run_in(out));
+  ASSERT_EQ(s.history.size(), 3u);
+  EXPECT_TRUE(fs::exists(out / "best.pt"));
+  EXPECT_TRUE(fs::exists(out / "last.pt"));
+  const std::string jsonl = read_file(out / "metrics.jsonl");
+  EXPECT_EQ(std::count(jsonl.begin(), jsonl.end(), '\n'), 3);
+  EXPECT_NE(read_file(out / "metrics.csv").find("val_mpjpe_mm"), std::string::npos);
+  // The training loss falls and the validation error is finite and recorded as the best.
+  EXPECT_LT(s.history.back().loss, s.history.front().loss);
+  EXPECT_TRUE(std::isfinite(s.best_val_mpjpe_mm));
+  EXPECT_GT(s.mean_pose_mpjpe_mm, 10.0);
+  EXPECT_GT(s.train_windows, 4u);
+}
+
+TEST(Trainer, ResumeEndsWithTheParametersOfAnUninterruptedRun) {
+  const fs::path scratch = test::scratch_dir();
+  const fs::path whole = scratch / "whole", split = scratch / "split";
+  const capture::TrainConfig c = small_config();
+  train(c, run_in(whole));
+  // Stop after one epoch, as after a kill between epochs, then resume.
+  TrainRun first = run_in(split);
+  first.max_epochs = 1;
+  ASSERT_EQ(train(c, first).history.size(), 1u);
+  TrainRun rest = run_in(split);
+  rest.resume = true;
+  const TrainSummary s = train(c, rest);
+  ASSERT_EQ(s.history.size(), 2u);
+  expect_same_weights(whole / "last.pt", split / "last.pt");
+}
+
+TEST(Trainer, InferWritesSmplConventionPredictions) {
+  const fs::path scratch = test::scratch_dir();
+  const fs::path out = scratch / "run";
+  train(small_config(), run_in(out));
+  InferRun r;
+  r.data = dataset_dir();
+  r.checkpoint = out / "best.pt";
+  r.out = scratch / "pred";
+  r.split = "all";
+  const InferSummary s = infer(r);
+  EXPECT_EQ(s.sequences, 5);
+  EXPECT_EQ(s.frames, 5 * 24);
+  const npy::Archive a = npy::load_npz(r.out / "seq_000000.npz");
+  EXPECT_EQ(a.at("poses").shape, (std::vector<size_t>{24, 72}));
+  EXPECT_EQ(a.at("joints").shape, (std::vector<size_t>{24, 24, 3}));
+  EXPECT_EQ(a.at("joints_fk").shape, (std::vector<size_t>{24, 24, 3}));
+  EXPECT_EQ(a.at("trans").shape, (std::vector<size_t>{24, 3}));
+  // Predicted joints sit near the subject (4-6 m away), in the sensor frame.
+  const auto j = a.at("joints").as_double();
+  const double d = std::hypot(j[0], j[1]);
+  EXPECT_GT(d, 2.0);
+  EXPECT_LT(d, 8.0);
+}
+
+TEST(Trainer, BadDatasetIsAnInputError) {
+  const fs::path scratch = test::scratch_dir();
+  TrainRun r = run_in(scratch / "out");
+  r.data = scratch / "missing";
+  EXPECT_THROW(train(small_config(), r), InputError);
+}
+
+int free_port() {
+  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
+  ::close(s);
+  return ntohs(a.sin_port);
+}
+
+// Two `bmlicap train` processes on loopback: gradients are all-reduced, so both ranks end with
+// identical parameters, and those differ from a single-process run on rank 0's batches only.
+TEST(Trainer, TwoProcessesOnLoopbackHoldIdenticalParameters) {
+  const char* bin = std::getenv("BML_BINARY_DIR");
+  const fs::path exe = fs::path(bin ? bin : "build") / "bin" / "bmlicap";
+  if (!fs::exists(exe)) GTEST_SKIP() << "bmlicap not built: " << exe;
+  const fs::path scratch = test::scratch_dir();
+  const fs::path out = scratch / "ddp";
+  const std::string master = "127.0.0.1:" + std::to_string(free_port());
+  auto command = [&](int rank) {
+    return exe.string() + " --threads 1 train --data " + dataset_dir().string() + " --out " + out.string() +
+           " --epochs 1 --set points=64 --set batch=2 --set stride=8 --world-size 2 --rank " +
+           std::to_string(rank) + " --master " + master + " > " +
+           (out.string() + "." + std::to_string(rank)) + ".log 2>&1";
+  };
+  fs::create_directories(out);
+  FILE* r1 = popen(command(1).c_str(), "r");
+  const int s0 = std::system(command(0).c_str());
+  const int s1 = pclose(r1);
+  ASSERT_EQ(WEXITSTATUS(s0), 0) << read_file(out.string() + ".0.log");
+  ASSERT_EQ(WEXITSTATUS(s1), 0) << read_file(out.string() + ".1.log");
+  expect_same_weights(out / "last.pt", out / "last.rank1.pt");
+  // A lone process on the same data ends elsewhere: the other rank's gradients mattered.
+  capture::TrainConfig c = small_config();
+  c.epochs = 1;
+  const fs::path alone = scratch / "alone";
+  train(c, run_in(alone));
+  BmlicapModel a(BmlicapConfig::tiny()), b(BmlicapConfig::tiny());
+  load_checkpoint(out / "last.pt", *a);
+  load_checkpoint(alone / "last.pt", *b);
+  bool differ = false;
+  for (const auto& item : a->named_parameters())
+    differ = differ || !torch::equal(item.value(), b->named_parameters()[item.key()]);
+  EXPECT_TRUE(differ);
+}
+
+}  // namespace
+}  // namespace bml::capture_torch

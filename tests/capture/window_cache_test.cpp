@@ -1,0 +1,245 @@
+#include "bml/capture/window_cache.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <fstream>
+#include <set>
+
+#include "bml/bodies/body_model.hpp"
+#include "bml/bodies/frames.hpp"
+#include "bml/core/error.hpp"
+#include "bml/core/npy.hpp"
+#include "bml/sim/generator.hpp"
+#include "bml/testsupport/shared_data.hpp"
+
+namespace bml::capture {
+namespace {
+namespace fs = std::filesystem;
+
+// A small real dataset from the generator: 3 sequences of 20 frames, some frames dropped.
+const fs::path& dataset_dir() {
+  static const fs::path dir = [] {
+    const char* bin = std::getenv("BML_BINARY_DIR");
+    const fs::path d = fs::path(bin ? bin : fs::temp_directory_path().string()) / "test-scratch" /
+                       ("window_cache_dataset_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    sim::GeneratorConfig c;
+    c.dataset.seed = 41;
+    c.dataset.sequences = 3;
+    c.dataset.frames = 20;
+    c.dataset.slices = 8;
+    c.dataset.val_fraction = 0;
+    c.sensor.model = "vlp-16";
+    c.scene.clutter.count = 3;
+    c.scene.subject.min_distance_m = 4;
+    c.scene.subject.max_distance_m = 6;
+    c.scene.subject.motion_fps = 30;
+    c.scene.subject.actions = {"walk"};
+    c.scene.frame_drops.probability = 0.2;
+    c.scene.frame_drops.mean_burst = 1;
+    c.output.frame_pcd = false;
+    sim::GenerateOptions o;
+    o.out = d;
+    o.workers = 2;
+    o.resolved_config_yaml = "dataset: {}\n";
+    if (!sim::generate(c, o).complete) throw std::runtime_error("test dataset incomplete");
+    return d;
+  }();
+  return dir;
+}
+
+// FK of the window's poses (root sensor-aligned) rotated by R_wb is the sensor-frame skeleton.
+TEST(WindowCache, AlignedPosesReproduceSensorFrameJoints) {
+  const WindowDataset d(dataset_dir(), [] {
+    WindowOptions o;
+    o.frames = o.levels.frames = 16;
+    o.stride = 16;
+    o.sampling.points = 64;
+    return o;
+  }());
+  const auto body = bodies::open_body();
+  for (size_t wi = 0; wi < d.size(); ++wi) {
+    const Window w = d.load(wi);
+    Eigen::VectorXd beta = Eigen::VectorXd::Zero(body->num_betas());
+    for (int b = 0; b < beta.size() && b < static_cast<int>(w.betas.size()); ++b) beta[b] = w.betas[b];
+    const bodies::Skinner skinner = body->skinner(beta);
+    for (int t = 0; t < w.frames; ++t) {
+      bodies::Pose pose;
+      for (int k = 0; k < 72; ++k) pose[k] = w.poses[static_cast<size_t>(t) * 72 + k];
+      const bodies::Joints j = skinner.pose(pose, Eigen::Vector3d::Zero()).joints;
+      const float* g = &w.joints[static_cast<size_t>(t) * 72];
+      for (int k = 1; k < 24; ++k) {
+        const Eigen::Vector3d fk = bodies::body_to_world_rotation() * (j.row(k) - j.row(0)).transpose();
+        const Eigen::Vector3d gt(g[3 * k] - g[0], g[3 * k + 1] - g[1], g[3 * k + 2] - g[2]);
+        ASSERT_LT((fk - gt).norm(), 1e-4) << "window " << wi << " frame " << t << " joint " << k;
+      }
+    }
+  }
+}
+
+WindowOptions options() {
+  WindowOptions o;
+  o.frames = o.levels.frames = 16;
+  o.stride = 4;
+  o.sampling.points = 128;
+  o.sampling.method = SamplingMethod::kRandom;
+  o.seed = 5;
+  return o;
+}
+
+void expect_same(const std::vector<Window>& a, const std::vector<Window>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].sequence, b[i].sequence);
+    EXPECT_EQ(a[i].start, b[i].start);
+    ASSERT_EQ(a[i].points.size(), b[i].points.size());
+    EXPECT_EQ(std::memcmp(a[i].points.data(), b[i].points.data(), a[i].points.size() * sizeof(float)), 0)
+        << i;
+    EXPECT_EQ(a[i].valid, b[i].valid);
+    EXPECT_EQ(a[i].dropped, b[i].dropped);
+    EXPECT_EQ(a[i].padded, b[i].padded);
+    EXPECT_EQ(a[i].frame_index, b[i].frame_index);
+    EXPECT_EQ(a[i].raw_points, b[i].raw_points);
+    EXPECT_EQ(a[i].offset, b[i].offset);
+    EXPECT_EQ(a[i].joints, b[i].joints);
+    EXPECT_EQ(a[i].poses, b[i].poses);
+    EXPECT_EQ(a[i].trans, b[i].trans);
+    EXPECT_EQ(a[i].betas, b[i].betas);
+    EXPECT_EQ(a[i].occlusion, b[i].occlusion);
+    ASSERT_EQ(a[i].targets.size(), b[i].targets.size());
+    for (size_t l = 0; l < a[i].targets.size(); ++l) EXPECT_EQ(a[i].targets[l], b[i].targets[l]);
+  }
+}
+
+TEST(WindowCache, LoadsEveryWindowOfTheRealDatasetInOrder) {
+  const WindowDataset d(dataset_dir(), options(), Split::kTrain);
+  ASSERT_EQ(d.sequences().size(), 3u);
+  const WindowCache cache(d);
+  // 20 frames, T = 16, stride 4: starts 0 and 4 per sequence.
+  ASSERT_EQ(cache.size(), 6u);
+  ASSERT_EQ(d.size(), 6u);
+  EXPECT_EQ(cache.stats().misses, 3u);
+  EXPECT_EQ(cache.stats().hits, 0u);
+  for (size_t i = 0; i < d.size(); ++i) {
+    EXPECT_EQ(cache.windows()[i].sequence, d.sequences()[static_cast<size_t>(d.windows()[i].sequence)]);
+    EXPECT_EQ(cache.windows()[i].start, d.windows()[i].start);
+  }
+  expect_same({cache.windows()[3]}, {d.load(3)});
+  // Some frames of the generated data are dropped and have no points.
+  int dropped = 0;
+  for (const Window& w : cache.windows())
+    for (int t = 0; t < 16; ++t) {
+      dropped += w.dropped[t];
+      if (w.dropped[t]) {
+        EXPECT_EQ(w.valid[t], 0);
+      }
+      if (w.valid[t]) {
+        EXPECT_GT(w.raw_points[t], 0);
+      }
+    }
+  EXPECT_GT(dropped, 0);
+}
+
+TEST(WindowCache, SameBytesWhateverTheThreadCount) {
+  const WindowDataset d(dataset_dir(), options());
+  CacheOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  expect_same(WindowCache(d, one).windows(), WindowCache(d, two).windows());
+}
+
+TEST(WindowCache, HitEqualsFreshLoadAndOptionsChangeTheKey) {
+  const fs::path root = bml::test::scratch_dir() / "cache";
+  CacheOptions co;
+  co.dir = root;
+  const WindowDataset d(dataset_dir(), options());
+  const WindowCache fresh(d, co);
+  EXPECT_EQ(fresh.stats().misses, 3u);
+  const fs::path key_dir = root / cache_key(d);
+  EXPECT_TRUE(fs::is_regular_file(key_dir / "seq_000000.npz"));
+  EXPECT_TRUE(fs::is_regular_file(key_dir / "key.txt"));
+
+  const WindowCache hit(d, co);
+  EXPECT_EQ(hit.stats().hits, 3u);
+  EXPECT_EQ(hit.stats().misses, 0u);
+  expect_same(fresh.windows(), hit.windows());
+
+  // Another option, another key: nothing is read from the old entries.
+  WindowOptions o = options();
+  o.drop_fill = DropFill::kRepeatPrevious;
+  const WindowDataset d2(dataset_dir(), o);
+  EXPECT_NE(cache_key(d2), cache_key(d));
+  const WindowCache changed(d2, co);
+  EXPECT_EQ(changed.stats().misses, 3u);
+  expect_same(changed.windows(), WindowCache(d2).windows());
+  o = options();
+  o.levels.handles_as_offsets = true;
+  EXPECT_NE(cache_key(WindowDataset(dataset_dir(), o)), cache_key(d));
+  o = options();
+  o.seed = 6;
+  EXPECT_NE(cache_key(WindowDataset(dataset_dir(), o)), cache_key(d));
+
+  // An archive with another key (or a damaged one) is a miss and is rewritten.
+  npy::Archive a = npy::load_npz(key_dir / "seq_000001.npz");
+  a["key"].bytes.back() ^= 1;
+  npy::save_npz(key_dir / "seq_000001.npz", a);
+  std::string damaged = "not a zip";
+  {
+    std::ofstream out(key_dir / "seq_000002.npz", std::ios::binary | std::ios::trunc);
+    out << damaged;
+  }
+  const WindowCache repaired(d, co);
+  EXPECT_EQ(repaired.stats().hits, 1u);
+  EXPECT_EQ(repaired.stats().misses, 2u);
+  expect_same(fresh.windows(), repaired.windows());
+  EXPECT_EQ(WindowCache(d, co).stats().hits, 3u);
+}
+
+TEST(WindowCache, BatchesAreContiguousStacks) {
+  const WindowDataset d(dataset_dir(), options());
+  const WindowCache cache(d);
+  const std::vector<size_t> idx = {4, 1, 2};
+  const Batch b = cache.batch(idx);
+  EXPECT_EQ(b.points.shape, (std::vector<int64_t>{3, 16, 128, 3}));
+  EXPECT_EQ(b.points.data.size(), 3u * 16 * 128 * 3);
+  EXPECT_EQ(b.joints.shape, (std::vector<int64_t>{3, 16, 24, 3}));
+  EXPECT_EQ(b.poses.shape, (std::vector<int64_t>{3, 16, 24, 3}));
+  EXPECT_EQ(b.valid.shape, (std::vector<int64_t>{3, 16}));
+  EXPECT_EQ(b.offset.shape, (std::vector<int64_t>{3, 16, 3}));
+  // As many betas as the generator's motion.npz holds.
+  const size_t nb = npy::load_npz(dataset_dir() / "seq_000000" / "motion.npz").at("betas").size();
+  EXPECT_EQ(b.betas.shape, (std::vector<int64_t>{3, static_cast<int64_t>(nb)}));
+  ASSERT_EQ(b.targets.size(), 3u);
+  EXPECT_EQ(b.targets[0].shape, (std::vector<int64_t>{3, 4, 24, 9}));
+  EXPECT_EQ(b.targets[2].shape, (std::vector<int64_t>{3, 16, 24, 9}));
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const Window& w = cache.windows()[idx[k]];
+    const size_t pn = w.points.size();
+    EXPECT_EQ(std::vector<float>(b.points.data.begin() + static_cast<long>(k * pn),
+                                 b.points.data.begin() + static_cast<long>((k + 1) * pn)),
+              w.points);
+    EXPECT_EQ(b.valid.data[k * 16 + 3], static_cast<float>(w.valid[3]));
+    const Trajectory& m = w.targets[1];
+    EXPECT_EQ(b.targets[1].data[k * m.size() + 9 * 5 + 4], static_cast<float>(m(0, 9 * 5 + 4)));
+    EXPECT_EQ(b.joints.data[k * 16 * 72 + 72 + 7], w.joints[72 + 7]);
+  }
+  EXPECT_THROW(cache.batch({99}), std::invalid_argument);
+
+  // Epoch batches cover every window once, seeded by (seed, epoch).
+  const auto batches = cache.epoch_batches(3, 4);
+  ASSERT_EQ(batches.size(), 2u);
+  EXPECT_EQ(batches[1].size(), 2u);
+  std::set<size_t> seen;
+  for (const auto& bi : batches) seen.insert(bi.begin(), bi.end());
+  EXPECT_EQ(seen.size(), cache.size());
+  EXPECT_EQ(cache.epoch_batches(3, 4, true).size(), 1u);
+  EXPECT_EQ(batches, cache.epoch_batches(3, 4));
+  std::vector<size_t> flat;
+  for (const auto& bi : batches) flat.insert(flat.end(), bi.begin(), bi.end());
+  EXPECT_EQ(flat, d.epoch_order(3));
+}
+
+}  // namespace
+}  // namespace bml::capture
