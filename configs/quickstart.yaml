@@ -4,7 +4,7 @@ run:
   name: quickstart
   seed: 20261212
   out: out/quickstart
-  stages: [generate, representation_study]
+  stages: [generate, train, infer, evaluate, representation_study]
 
 # A small synthetic training set: OS1-64 x 1024, procedural subjects among random
 # occluders, rolling shutter and the full noise model.
@@ -13,6 +13,7 @@ generate:
     seed: 20261212
     sequences: 8
     frames: 32
+    val_fraction: 0.25
     slices: 32
   sensor:
     model: os1-64
@@ -24,6 +25,24 @@ generate:
       min_distance_m: 4
       max_distance_m: 15
       motion_fps: 60
+
+# The closed loop: the tiny BMLiCap model trained for a few epochs on that set, then run and
+# scored on its held-out sequences beside a mean-pose baseline. A demo of the loop, not of the
+# accuracy: configs/train/ holds the set and schedule that reach it.
+train:
+  model: tiny
+  window: 16
+  stride: 4
+  points: 128
+  epochs: 4
+  batch: 8
+  lr: 1.0e-3
+  warmup_steps: 10
+
+evaluate:
+  split: val
+  metrics:
+    bootstrap_samples: 200
 
 # The representation study on the procedural motion library.
 motion:

@@ -9,12 +9,17 @@ bml_add_module(eval
     src/motion_input.cpp
     src/stage_representation_study.cpp
     src/stage_generate.cpp
+    src/stage_train.cpp
+    src/stage_evaluate.cpp
+    src/evaluate_dataset.cpp
   PUBLIC_DEPS
     bml::core
     bml::capture
     bml::sim
   PRIVATE_DEPS
     bml::bodies
+    bml::capture_torch
+    TBB::tbb
     nlohmann_json::nlohmann_json)
 
 file(GLOB BML_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

@@ -16,6 +16,13 @@ const std::vector<Stage>& stages() {
   static const std::vector<Stage> all = {
       {"generate", "synthetic LiDAR dataset of the configured scene into <out>/dataset (as bmlicap generate)",
        validate_generate, run_generate},
+      {"train", "BMLiCap training on <out>/dataset into <out>/train (as bmlicap train)", validate_train,
+       run_train},
+      {"infer",
+       "sliding-window inference of <out>/train/best.pt on the evaluated split into <out>/predictions",
+       validate_infer, run_infer},
+      {"evaluate", "metrics of the predictions against the ground truth, beside a mean-pose baseline",
+       validate_evaluate, run_evaluate},
       {"representation_study",
        "compression study of the motion representations (Bezier+TAD, linear, DCT, B-spline) on the "
        "configured motion",

@@ -7,6 +7,15 @@ namespace bml::eval {
 void validate_generate(const RunConfig& config);
 void run_generate(StageContext& context);
 
+void validate_train(const RunConfig& config);
+void run_train(StageContext& context);
+
+void validate_infer(const RunConfig& config);
+void run_infer(StageContext& context);
+
+void validate_evaluate(const RunConfig& config);
+void run_evaluate(StageContext& context);
+
 void validate_representation_study(const RunConfig& config);
 void run_representation_study(StageContext& context);
 

@@ -195,6 +195,21 @@ TEST(Cli, QuickstartRunsEveryStage) {
   EXPECT_TRUE(fs::exists(dir / "q" / "representation_study.md"));
   EXPECT_EQ(bmlicap("verify " + (dir / "q").string()).code, 0);
   EXPECT_EQ(bmlicap("verify " + (dir / "q" / "dataset").string()).code, 0);
+  // The closed loop: a model, predictions for the held-out split, and their scores.
+  EXPECT_TRUE(fs::exists(dir / "q" / "train" / "best.pt"));
+  const auto e = nlohmann::json::parse(bml::read_file(dir / "q" / "evaluation.json"));
+  EXPECT_GT(e["frames"].get<long>(), 0);
+  EXPECT_GT(e["prediction"]["mpjpe_mm"].get<double>(), 0.0);
+  EXPECT_GT(e["baseline_mean_pose"]["mpjpe_mm"].get<double>(), 0.0);
+  // The same scores again from the command line.
+  const Result again = bmlicap("evaluate --pred " + (dir / "q" / "predictions").string() + " --data " +
+                               (dir / "q" / "dataset").string() + " --bootstrap 200");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("baseline (mean training pose"), std::string::npos) << again.output;
+  EXPECT_EQ(
+      bmlicap("evaluate --pred " + (dir / "q" / "predictions").string() + " --data " + (dir / "q").string())
+          .code,
+      2);
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // The config of the main job (`bmlicap run`): a `run` section naming the
 // stages, then one section per stage input. Module sections keep their own
 // schemas; this struct only composes them.
+#include <bml/capture/train_config.hpp>
 #include <bml/core/config.hpp>
+#include <bml/eval/metrics.hpp>
 #include <bml/sim/generator_config.hpp>
 #include <cstdint>
 #include <string>
@@ -58,9 +60,24 @@ struct StudySpec {
   }
 };
 
+// The closed-loop evaluation: which split is scored, and the metric switches.
+struct EvaluateSpec {
+  std::string split = "val";
+  MetricOptions metrics;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("split", split,
+            cfg::doc("dataset split scored by infer/evaluate").one_of({"train", "val", "all"}));
+    v.section("metrics", metrics, "metric conventions (evaluation-protocol.md)");
+  }
+};
+
 struct RunConfig {
   RunSection run;
   sim::GeneratorConfig generate;
+  capture::TrainConfig train;
+  EvaluateSpec evaluate;
   MotionSpec motion;
   StudySpec representation_study;
 
@@ -68,6 +85,8 @@ struct RunConfig {
   void visit(V& v) {
     v.section("run", run, "the job: name, seed, output, stages");
     v.section("generate", generate, "the synthetic dataset of the generate stage (as bmlicap generate)");
+    v.section("train", train, "the BMLiCap model and its training (as bmlicap train)");
+    v.section("evaluate", evaluate, "closed-loop scoring of the predictions on the generated dataset");
     v.section("motion", motion, "motion input of the motion stages");
     v.section("representation_study", representation_study, "the representation compression study");
   }
