@@ -60,14 +60,6 @@ struct Motion {
   Eigen::Matrix3d sensor_from_body = Eigen::Matrix3d::Identity();
 };
 
-Eigen::Matrix4d matrix4(const npy::Array& a) {
-  const std::vector<double> v = a.as_double();
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<size_t>(4 * r + c)];
-  return m;
-}
-
 Motion read_motion(const fs::path& path, int frames) {
   const npy::Archive a = npy::load_npz(path);
   const std::string origin = path.string();
@@ -88,8 +80,8 @@ Motion read_motion(const fs::path& path, int frames) {
   m.joints = get("joints", {f, kJoints, 3}).as_double();
   m.occlusion = get("occlusion", {f}).as_double(npy::Finite::kAllow);
   m.dropped = get("dropped", {f}).as_int64();
-  const Eigen::Matrix4d ws = matrix4(get("world_from_sensor", {4, 4}));
-  const Eigen::Matrix4d wb = matrix4(get("world_from_body", {4, 4}));
+  const Eigen::Matrix4d ws = motion_transform(a, "world_from_sensor", origin);
+  const Eigen::Matrix4d wb = motion_transform(a, "world_from_body", origin);
   m.sensor_from_body = ws.topLeftCorner<3, 3>().transpose() * wb.topLeftCorner<3, 3>();
   return m;
 }
@@ -100,6 +92,17 @@ Motion read_motion(const fs::path& path, int frames) {
 }
 
 }  // namespace
+
+Eigen::Matrix4d motion_transform(const npy::Archive& motion, const std::string& key,
+                                 const std::string& origin) {
+  const npy::Array& a = npy::require(motion, key, origin);
+  a.require_shape({4, 4});
+  const std::vector<double> v = a.as_double();
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<size_t>(4 * r + c)];
+  return m;
+}
 
 uint64_t sequence_number(const std::string& name) {
   const bool ok =

@@ -6,8 +6,8 @@ stride: 4
 points: 256
 sampling: random
 centering: points
-epochs: 12
+epochs: 10
 batch: 8
-lr: 1.0e-3
+lr: 5.0e-4
 schedule: cosine
 warmup_steps: 50

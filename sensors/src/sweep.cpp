@@ -50,6 +50,15 @@ struct Sweep::Impl {
     }
   }
 
+  void store_world_ray(size_t j, const Eigen::Vector3f& org, const Eigen::Vector3f& dir) {
+    world.ox[j] = org.x();
+    world.oy[j] = org.y();
+    world.oz[j] = org.z();
+    world.dx[j] = dir.x();
+    world.dy[j] = dir.y();
+    world.dz[j] = dir.z();
+  }
+
   // World rays of local rays r0 + [k0, k1) into world[k0 * subs, k1 * subs), with jitter and
   // footprint sub-rays.
   void make_world_rays(const RayBatch& local, size_t r0, size_t k0, size_t k1, int c0,
@@ -64,13 +73,7 @@ struct Sweep::Impl {
       Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
       if (noise) d = noise->jitter(d, *draws, i);
       if (subs == 1) {
-        const Eigen::Vector3f dw = rot * d;
-        world.ox[k] = org.x();
-        world.oy[k] = org.y();
-        world.oz[k] = org.z();
-        world.dx[k] = dw.x();
-        world.dy[k] = dw.y();
-        world.dz[k] = dw.z();
+        store_world_ray(k, org, rot * d);
         continue;
       }
       // Footprint sub-rays span the divergence around the (jittered) direction.
@@ -79,14 +82,8 @@ struct Sweep::Impl {
       const Eigen::Vector3f ev = d.cross(eh);
       const std::vector<FootprintSample>& fp = noise->footprint(static_cast<int>(i % nb));
       for (size_t s = 0; s < subs; ++s) {
-        const Eigen::Vector3f dw = rot * (d + fp[s].offset_h * eh + fp[s].offset_v * ev).normalized();
-        const size_t j = k * subs + s;
-        world.ox[j] = org.x();
-        world.oy[j] = org.y();
-        world.oz[j] = org.z();
-        world.dx[j] = dw.x();
-        world.dy[j] = dw.y();
-        world.dz[j] = dw.z();
+        store_world_ray(k * subs + s, org,
+                        rot * (d + fp[s].offset_h * eh + fp[s].offset_v * ev).normalized());
       }
     }
   }

@@ -17,19 +17,16 @@
 #include "bml/core/files.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/sim/generator.hpp"
+#include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace bml::capture_torch {
 namespace {
 namespace fs = std::filesystem;
 
-// A small generated dataset: 5 sequences of 24 frames (one in val), a VLP-16 at 4-6 m.
+// A small generated dataset: 5 sequences of 24 frames (some in val), an OS1-32 at 4-6 m.
 const fs::path& dataset_dir() {
   static const fs::path dir = [] {
-    const char* bin = std::getenv("BML_BINARY_DIR");
-    const fs::path d = fs::path(bin ? bin : fs::temp_directory_path().string()) / "test-scratch" /
-                       ("trainer_dataset_" + std::to_string(::getpid()));
-    fs::remove_all(d);
     sim::GeneratorConfig c;
     c.dataset.seed = 77;
     c.dataset.sequences = 5;
@@ -43,11 +40,7 @@ const fs::path& dataset_dir() {
     c.scene.subject.max_distance_m = 6;
     c.scene.subject.motion_fps = 30;
     c.output.frame_pcd = false;
-    sim::GenerateOptions o;
-    o.out = d;
-    o.workers = 2;
-    if (!sim::generate(c, o).complete) throw std::runtime_error("test dataset incomplete");
-    return d;
+    return test::generated_dataset(c, "trainer_dataset");
   }();
   return dir;
 }

@@ -12,6 +12,7 @@
 #include "bml/core/error.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/sim/generator.hpp"
+#include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace bml::capture {
@@ -21,10 +22,6 @@ namespace fs = std::filesystem;
 // A small real dataset from the generator: 3 sequences of 20 frames, some frames dropped.
 const fs::path& dataset_dir() {
   static const fs::path dir = [] {
-    const char* bin = std::getenv("BML_BINARY_DIR");
-    const fs::path d = fs::path(bin ? bin : fs::temp_directory_path().string()) / "test-scratch" /
-                       ("window_cache_dataset_" + std::to_string(::getpid()));
-    fs::remove_all(d);
     sim::GeneratorConfig c;
     c.dataset.seed = 41;
     c.dataset.sequences = 3;
@@ -40,12 +37,7 @@ const fs::path& dataset_dir() {
     c.scene.frame_drops.probability = 0.2;
     c.scene.frame_drops.mean_burst = 1;
     c.output.frame_pcd = false;
-    sim::GenerateOptions o;
-    o.out = d;
-    o.workers = 2;
-    o.resolved_config_yaml = "dataset: {}\n";
-    if (!sim::generate(c, o).complete) throw std::runtime_error("test dataset incomplete");
-    return d;
+    return test::generated_dataset(c, "window_cache_dataset");
   }();
   return dir;
 }

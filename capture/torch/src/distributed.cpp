@@ -50,13 +50,15 @@ ProcessGroup::ProcessGroup(int world_size, int rank, const std::string& master)
 
 ProcessGroup::~ProcessGroup() = default;
 
-void ProcessGroup::all_reduce_mean(const std::vector<torch::Tensor>& tensors) {
-  if (world_size_ == 1 || tensors.empty()) return;
+namespace {
+
+// Runs `op` on one flat buffer holding every tensor, then copies the result back into them.
+template <class Op>
+void on_flat_buffer(const std::vector<torch::Tensor>& tensors, Op op) {
   std::vector<torch::Tensor> flat;
   for (const auto& t : tensors) flat.push_back(t.reshape({-1}));
   std::vector<at::Tensor> buffer = {torch::cat(flat)};
-  impl_->group->allreduce(buffer)->wait();
-  buffer[0].div_(world_size_);
+  op(buffer);
   int64_t at = 0;
   for (const auto& t : tensors) {
     const int64_t n = t.numel();
@@ -65,18 +67,19 @@ void ProcessGroup::all_reduce_mean(const std::vector<torch::Tensor>& tensors) {
   }
 }
 
+}  // namespace
+
+void ProcessGroup::all_reduce_mean(const std::vector<torch::Tensor>& tensors) {
+  if (world_size_ == 1 || tensors.empty()) return;
+  on_flat_buffer(tensors, [&](std::vector<at::Tensor>& buffer) {
+    impl_->group->allreduce(buffer)->wait();
+    buffer[0].div_(world_size_);
+  });
+}
+
 void ProcessGroup::broadcast(const std::vector<torch::Tensor>& tensors) {
   if (world_size_ == 1 || tensors.empty()) return;
-  std::vector<torch::Tensor> flat;
-  for (const auto& t : tensors) flat.push_back(t.reshape({-1}));
-  std::vector<at::Tensor> buffer = {torch::cat(flat)};
-  impl_->group->broadcast(buffer)->wait();
-  int64_t at = 0;
-  for (const auto& t : tensors) {
-    const int64_t n = t.numel();
-    t.copy_(buffer[0].slice(0, at, at + n).view_as(t));
-    at += n;
-  }
+  on_flat_buffer(tensors, [&](std::vector<at::Tensor>& buffer) { impl_->group->broadcast(buffer)->wait(); });
 }
 
 void ProcessGroup::barrier() {

@@ -22,18 +22,6 @@ namespace bml::capture_torch {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-namespace {
-
-Eigen::Matrix4d matrix4(const npy::Array& a) {
-  const std::vector<double> v = a.as_double();
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r)
-    for (int k = 0; k < 4; ++k) m(r, k) = v[static_cast<size_t>(4 * r + k)];
-  return m;
-}
-
-}  // namespace
-
 InferSummary infer(const InferRun& run) {
   at::set_num_threads(std::max(1, run.threads));
   keep_freed_memory();
@@ -94,8 +82,8 @@ InferSummary infer(const InferRun& run) {
 
     // SMPL convention: root back in the dataset's body frame, trans from the predicted pelvis.
     const npy::Archive motion = npy::load_npz(run.data / name / "motion.npz");
-    const Eigen::Matrix4d ws = matrix4(npy::require(motion, "world_from_sensor", name));
-    const Eigen::Matrix4d wb = matrix4(npy::require(motion, "world_from_body", name));
+    const Eigen::Matrix4d ws = capture::motion_transform(motion, "world_from_sensor", name);
+    const Eigen::Matrix4d wb = capture::motion_transform(motion, "world_from_body", name);
     const Eigen::Matrix4d body_from_sensor = wb.inverse() * ws;
     const Eigen::Matrix3d sensor_from_body = body_from_sensor.topLeftCorner<3, 3>().transpose();
     const torch::Tensor fk = body.joints(rot, torch::zeros({frames, body.num_betas()})).to(torch::kDouble);

@@ -250,7 +250,9 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
       target.levels = t.levels;
       target.rotmats = t.rotmats;
       target.betas = t.betas;
-      const LossTerms terms = loss_fn(out, target);
+      // L_M on the aggregated levels by default: their finest anchors are the joint prediction.
+      const LossTerms terms =
+          loss_fn(c.motion_loss_on == "tmt" ? out.levels : out.refined, out.rotmats, target);
       opt.zero_grad();
       terms.total.backward();
       std::vector<torch::Tensor> grads;

@@ -46,6 +46,7 @@ struct TrainConfig {
   std::string theta_loss = "rotmat";
   std::string betas = "zero";
   bool mask_end_handles = false;
+  std::string motion_loss_on = "refined";
 
   // Pre-training of the encoder on single frames.
   int pretrain_epochs = 10;
@@ -88,6 +89,10 @@ struct TrainConfig {
     v.field("theta_loss", theta_loss, cfg::doc("L_theta on").one_of({"rotmat", "axis_angle"}));
     v.field("betas", betas, cfg::doc("shape used for FK in the loss").one_of({"zero", "gt"}));
     v.field("mask_end_handles", mask_end_handles, cfg::doc("drop unused end handles from L_M"));
+    v.field("motion_loss_on", motion_loss_on,
+            cfg::doc("levels L_M supervises: the aggregated M'_l (whose finest anchors are the joints) or "
+                     "the TMT's raw M̂_l")
+                .one_of({"refined", "tmt"}));
     v.field("pretrain_epochs", pretrain_epochs, cfg::doc("encoder pre-training epochs").range(1, 100000));
     v.field("pretrain_batch", pretrain_batch, cfg::doc("frames per pre-training batch").range(1, 4096));
     v.field("pretrain_lr", pretrain_lr, cfg::doc("pre-training learning rate").range(1e-8, 1));

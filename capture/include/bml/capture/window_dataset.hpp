@@ -19,6 +19,7 @@
 #include "bml/capture/levels.hpp"
 #include "bml/capture/point_sampling.hpp"
 #include "bml/capture/trajectory.hpp"
+#include "bml/core/npy.hpp"
 
 namespace bml::capture {
 
@@ -69,10 +70,10 @@ struct Window {
   // (T, 24, 3) GT SMPL axis-angle; the root (joint 0) in the sensor-aligned body frame
   // (bodies/frames.hpp root_to_sensor_aligned), the others relative to their parents.
   std::vector<float> poses;
-  std::vector<float> trans;          // (T, 3) GT SMPL root translation, SMPL body frame
-  std::vector<float> betas;          // (10,)
-  std::vector<float> occlusion;      // (T,) external occlusion ratio
-  std::vector<Trajectory> targets;   // per level, coarse first: (M_l, 24 * 9), centred sensor frame
+  std::vector<float> trans;         // (T, 3) GT SMPL root translation, SMPL body frame
+  std::vector<float> betas;         // (10,)
+  std::vector<float> occlusion;     // (T,) external occlusion ratio
+  std::vector<Trajectory> targets;  // per level, coarse first: (M_l, 24 * 9), centred sensor frame
 };
 
 // A window of the dataset: which sequence (position in sequences()) and which first frame.
@@ -133,5 +134,10 @@ class WindowDataset {
 
 // Sequence number of "seq_000042" (42); InputError for another name.
 uint64_t sequence_number(const std::string& name);
+
+// A (4, 4) transform of a motion.npz (world_from_sensor, world_from_body); InputError naming
+// `origin` when missing or of another shape.
+Eigen::Matrix4d motion_transform(const npy::Archive& motion, const std::string& key,
+                                 const std::string& origin);
 
 }  // namespace bml::capture
