@@ -9,6 +9,7 @@
 #include <bml/core/config.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/npy.hpp>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -134,6 +135,24 @@ InferSummary infer(const InferRun& run) {
   }
   s.seconds = seconds_since(t0);
   return s;
+}
+
+double inference_frames_per_second(const capture::TrainConfig& c, int threads, double min_seconds) {
+  at::set_num_threads(std::max(1, threads));
+  keep_freed_memory();
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(c.seed);
+  BmlicapModel model(model_config(c));
+  model->eval();
+  const torch::Tensor points = torch::randn({c.batch, c.window, c.points, 3}) * 0.3;
+  model->forward(points);  // warm-up
+  int64_t frames = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  do {
+    model->forward(points);
+    frames += static_cast<int64_t>(c.batch) * c.window;
+  } while (seconds_since(t0) < min_seconds);
+  return static_cast<double>(frames) / seconds_since(t0);
 }
 
 }  // namespace bml::capture_torch

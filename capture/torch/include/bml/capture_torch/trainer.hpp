@@ -91,4 +91,8 @@ struct PretrainSummary {
 // segmentation (the PCD `part` field) and joint regression; encoder.pt is what `encoder:` loads.
 PretrainSummary pretrain(const capture::TrainConfig& config, const PretrainRun& run);
 
+// Inference throughput of the config's model (eval mode, random clouds of config.points points,
+// batches of config.batch windows): frames per second, timed for at least `min_seconds`.
+double inference_frames_per_second(const capture::TrainConfig& config, int threads, double min_seconds);
+
 }  // namespace bml::capture_torch
