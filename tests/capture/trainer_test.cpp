@@ -137,6 +137,36 @@ TEST(Trainer, InferWritesSmplConventionPredictions) {
   EXPECT_LT(d, 8.0);
 }
 
+TEST(Trainer, PretrainedEncoderLoadsIntoTraining) {
+  const fs::path scratch = test::scratch_dir();
+  capture::TrainConfig c = small_config();
+  c.pretrain_epochs = 2;
+  c.pretrain_batch = 8;
+  PretrainRun p;
+  p.data = dataset_dir();
+  p.out = scratch / "pretrain";
+  p.quiet = true;
+  const PretrainSummary s = pretrain(c, p);
+  EXPECT_GT(s.train_frames, 50u);
+  EXPECT_GT(s.val_part_accuracy, 1.0 / 24);  // better than chance over 24 parts
+  EXPECT_LE(s.val_part_accuracy, 1.0);
+  EXPECT_TRUE(std::isfinite(s.val_joint_mm));
+  EXPECT_NE(read_file(p.out / "pretrain_metrics.jsonl").find("val_part_accuracy"), std::string::npos);
+  // The training config's encoder: the trained model starts from those weights.
+  c.encoder.text = s.encoder.string();
+  c.encoder.resolved = s.encoder;
+  c.freeze_encoder = true;
+  c.epochs = 1;
+  train(c, run_in(scratch / "train"));
+  BmlicapModel m(BmlicapConfig::tiny());
+  load_checkpoint(scratch / "train" / "last.pt", *m);
+  auto pre = BmlicapModel(BmlicapConfig::tiny())->encoder();
+  load_checkpoint(s.encoder, *pre);
+  const auto trained = m->encoder()->named_parameters();
+  for (const auto& item : pre->named_parameters())
+    ASSERT_TRUE(torch::equal(item.value(), trained[item.key()])) << item.key();
+}
+
 TEST(Trainer, BadDatasetIsAnInputError) {
   const fs::path scratch = test::scratch_dir();
   TrainRun r = run_in(scratch / "out");
