@@ -165,46 +165,42 @@ SensorModel hesai(std::string name, const double (&table)[N][2], double max_m, d
   return spinning(std::move(name), std::move(beams), 1800, 10.0, 0.3, max_m, r10_m, 0.004, 3.0e-3, 1.5e-3);
 }
 
+// A Risley-prism sensor at 10 Hz: `emitters` beams stacked `spacing_deg` apart in elevation,
+// `firings` per frame, ranges in metres (range_max, range at 10 % reflectivity, 2 mm quantum).
+SensorModel risley_sensor(std::string name, int emitters, double spacing_deg, double div_h_deg,
+                          double div_v_deg, int firings, double min_m, double max_m, double r10_m) {
+  std::vector<Beam> beams(static_cast<size_t>(emitters));
+  for (int i = 0; i < emitters; ++i) beams[i].elevation_rad = (i - 0.5 * (emitters - 1)) * spacing_deg * kDeg;
+  SensorModel m;
+  m.name = std::move(name);
+  m.beams = BeamTable(std::move(beams));
+  m.beams.set_divergence(div_h_deg * kDeg, div_v_deg * kDeg);
+  m.pattern.kind = ScanPattern::Kind::Risley;
+  m.pattern.columns = firings;
+  m.pattern.rate_hz = 10.0;
+  m.min_range_m = min_m;
+  m.max_range_m = max_m;
+  m.range_at_10pct_m = r10_m;
+  m.range_quantum_m = 0.002;
+  return m;
+}
+
 // Livox Avia: three Risley prisms (HELIOS rotor rates), six emitters, 4000 firings per frame
 // at 10 Hz (240 k pts/s); deflections chosen to fill the 70.4 x 77.2 deg FOV [assumed].
 SensorModel livox_avia() {
-  std::vector<Beam> beams(6);
-  for (int i = 0; i < 6; ++i) beams[i].elevation_rad = (i - 2.5) * 0.3 * kDeg;
-  SensorModel m;
-  m.name = "avia";
-  m.beams = BeamTable(std::move(beams));
-  m.beams.set_divergence(0.03 * kDeg, 0.28 * kDeg);
-  m.pattern.kind = ScanPattern::Kind::Risley;
-  m.pattern.columns = 4000;
-  m.pattern.rate_hz = 10.0;
+  SensorModel m = risley_sensor("avia", 6, 0.3, 0.03, 0.28, 4000, 1.0, 450.0, 190.0);
   m.pattern.risley.prisms = {
       {-131.5463, 17.0 * kDeg, 0.0}, {40.8032, 13.0 * kDeg, 0.7}, {213.1611, 8.0 * kDeg, 1.9}};
-  m.min_range_m = 1.0;
-  m.max_range_m = 450.0;
-  m.range_at_10pct_m = 190.0;
-  m.range_quantum_m = 0.002;
   return m;
 }
 
 // Livox Mid-360: a 10 Hz spinning head whose elevation oscillates between -7 and +52 deg by
 // two incommensurate prisms; four emitters, 5000 firings per frame (200 k pts/s) [assumed].
 SensorModel livox_mid360() {
-  std::vector<Beam> beams(4);
-  for (int i = 0; i < 4; ++i) beams[i].elevation_rad = (i - 1.5) * 0.5 * kDeg;
-  SensorModel m;
-  m.name = "mid-360";
-  m.beams = BeamTable(std::move(beams));
-  m.beams.set_divergence(0.1 * kDeg, 0.3 * kDeg);
-  m.pattern.kind = ScanPattern::Kind::Risley;
-  m.pattern.columns = 5000;
-  m.pattern.rate_hz = 10.0;
+  SensorModel m = risley_sensor("mid-360", 4, 0.5, 0.1, 0.3, 5000, 0.1, 70.0, 40.0);
   m.pattern.risley.panoramic = true;
   m.pattern.risley.centre_elevation_rad = 22.5 * kDeg;
   m.pattern.risley.prisms = {{-10.0, 0.0, 0.0}, {131.5463, 18.0 * kDeg, 0.0}, {-40.8032, 11.5 * kDeg, 1.1}};
-  m.min_range_m = 0.1;
-  m.max_range_m = 70.0;
-  m.range_at_10pct_m = 40.0;
-  m.range_quantum_m = 0.002;
   return m;
 }
 

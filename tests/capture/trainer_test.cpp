@@ -27,19 +27,10 @@ namespace fs = std::filesystem;
 // A small generated dataset: 5 sequences of 24 frames (some in val), an OS1-32 at 4-6 m.
 const fs::path& dataset_dir() {
   static const fs::path dir = [] {
-    sim::GeneratorConfig c;
-    c.dataset.seed = 77;
-    c.dataset.sequences = 5;
-    c.dataset.frames = 24;
-    c.dataset.slices = 8;
+    sim::GeneratorConfig c = test::small_scenario(77, 5, 24, "os1-32");
     c.dataset.val_fraction = 0.3;
-    c.sensor.model = "os1-32";
     c.sensor.columns = 512;
     c.scene.clutter.count = 2;
-    c.scene.subject.min_distance_m = 4;
-    c.scene.subject.max_distance_m = 6;
-    c.scene.subject.motion_fps = 30;
-    c.output.frame_pcd = false;
     return test::generated_dataset(c, "trainer_dataset");
   }();
   return dir;

@@ -22,21 +22,11 @@ namespace fs = std::filesystem;
 // A small real dataset from the generator: 3 sequences of 20 frames, some frames dropped.
 const fs::path& dataset_dir() {
   static const fs::path dir = [] {
-    sim::GeneratorConfig c;
-    c.dataset.seed = 41;
-    c.dataset.sequences = 3;
-    c.dataset.frames = 20;
-    c.dataset.slices = 8;
+    sim::GeneratorConfig c = test::small_scenario(41, 3, 20, "vlp-16");
     c.dataset.val_fraction = 0;
-    c.sensor.model = "vlp-16";
-    c.scene.clutter.count = 3;
-    c.scene.subject.min_distance_m = 4;
-    c.scene.subject.max_distance_m = 6;
-    c.scene.subject.motion_fps = 30;
     c.scene.subject.actions = {"walk"};
     c.scene.frame_drops.probability = 0.2;
     c.scene.frame_drops.mean_burst = 1;
-    c.output.frame_pcd = false;
     return test::generated_dataset(c, "window_cache_dataset");
   }();
   return dir;

@@ -12,6 +12,7 @@
 #include "bml/core/manifest.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/dataset/pcd_io.hpp"
+#include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace fs = std::filesystem;
@@ -19,16 +20,9 @@ namespace fs = std::filesystem;
 namespace {
 
 bml::sim::GeneratorConfig small_config() {
-  bml::sim::GeneratorConfig c;
-  c.dataset.seed = 99;
-  c.dataset.sequences = 3;
-  c.dataset.frames = 4;
-  c.dataset.slices = 8;
-  c.sensor.model = "vlp-16";
+  bml::sim::GeneratorConfig c = bml::test::small_scenario(99, 3, 4, "vlp-16");
+  c.output.frame_pcd = true;
   c.scene.clutter.count = 4;
-  c.scene.subject.min_distance_m = 4;
-  c.scene.subject.max_distance_m = 6;
-  c.scene.subject.motion_fps = 30;
   c.scene.subject.actions = {"walk"};
   return c;
 }

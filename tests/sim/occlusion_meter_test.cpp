@@ -7,6 +7,7 @@
 #include "bml/scenes/layout.hpp"
 #include "bml/sensors/sensor_spec.hpp"
 #include "bml/sim/generator.hpp"
+#include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace {
@@ -51,18 +52,14 @@ TEST(OcclusionMeter, NoOccludersMeansNoOcclusionAndAWallOccludes) {
 
 TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
   const auto dir = bml::test::scratch_dir();
-  bml::sim::GeneratorConfig c;
-  c.dataset.seed = 3;
-  c.dataset.sequences = 2;
-  c.dataset.frames = 6;
+  bml::sim::GeneratorConfig c = bml::test::small_scenario(3, 2, 6, "os1-64");
+  c.output.frame_pcd = true;
   c.dataset.slices = 4;
-  c.sensor.model = "os1-64";
   c.sensor.columns = 512;
   c.scene.clutter.count = 0;
   c.scene.subject.min_distance_m = 5;
   c.scene.subject.max_distance_m = 8;
   c.scene.subject.actions = {"walk"};
-  c.scene.subject.motion_fps = 30;
   c.scene.occlusion.target = 0.4;
   c.scene.occlusion.probe_every = 2;
   bml::sim::GenerateOptions o;

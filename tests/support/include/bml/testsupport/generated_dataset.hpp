@@ -4,12 +4,31 @@
 #include <unistd.h>
 
 #include <bml/sim/generator.hpp>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 
 namespace bml::test {
+
+// A small, fast scenario: `sequences` x `frames` of one procedural subject 4-6 m from `sensor`
+// (30 Hz motion, 8 time slices, a few boxes, no whole-scan PCDs). Tests change what they probe.
+inline sim::GeneratorConfig small_scenario(uint64_t seed, int sequences, int frames,
+                                           const std::string& sensor) {
+  sim::GeneratorConfig c;
+  c.dataset.seed = seed;
+  c.dataset.sequences = sequences;
+  c.dataset.frames = frames;
+  c.dataset.slices = 8;
+  c.sensor.model = sensor;
+  c.scene.clutter.count = 3;
+  c.scene.subject.min_distance_m = 4;
+  c.scene.subject.max_distance_m = 6;
+  c.scene.subject.motion_fps = 30;
+  c.output.frame_pcd = false;
+  return c;
+}
 
 // Generates `config` into a directory unique to this process (parallel test processes never
 // share one) under the build's scratch root, and returns it.
