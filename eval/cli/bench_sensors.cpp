@@ -22,10 +22,27 @@ namespace {
 
 namespace bs = bml::sensors;
 
-// One OS1-128 x 1024 frame as world rays from 1.2 m above the ground.
+// One OS1-128 x 1024 frame as world rays from 1.2 m above the ground, in the packet order the
+// sweep casts in.
 bs::RayBatch world_rays(const bs::SensorModel& m) {
-  bs::RayBatch r = bs::FiringSchedule(m).rays();
-  for (float& z : r.oz) z += 1.2f;
+  const bs::FiringSchedule schedule(m);
+  const bs::RayBatch& grid = schedule.rays();
+  bs::PacketLayout layout;
+  bs::packet_layout(schedule.columns(), schedule.beams(), 1, layout);
+  bs::RayBatch r;
+  r.resize(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const size_t j = layout.position[i];
+    r.ox[j] = grid.ox[i];
+    r.oy[j] = grid.oy[i];
+    r.oz[j] = grid.oz[i] + 1.2f;
+    r.dx[j] = grid.dx[i];
+    r.dy[j] = grid.dy[i];
+    r.dz[j] = grid.dz[i];
+    r.t[j] = grid.t[i];
+    r.beam[j] = grid.beam[i];
+    r.column[j] = grid.column[i];
+  }
   return r;
 }
 

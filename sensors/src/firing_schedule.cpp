@@ -1,5 +1,6 @@
 #include "bml/sensors/firing_schedule.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace bml::sensors {
@@ -16,6 +17,25 @@ void RayBatch::reserve(size_t n) {
   t.reserve(n);
   beam.reserve(n);
   column.reserve(n);
+}
+
+void packet_layout(size_t columns, size_t beams, size_t subs, PacketLayout& out) {
+  constexpr size_t kTile = 16;
+  out.position.resize(columns * beams * subs);
+  out.tile_begin.clear();
+  uint32_t next = 0;
+  for (size_t q0 = 0; q0 < columns; q0 += kTile) {
+    const size_t q1 = std::min(columns, q0 + kTile);
+    for (size_t b0 = 0; b0 < beams; b0 += kTile) {
+      out.tile_begin.push_back(next);
+      for (size_t b = b0; b < std::min(beams, b0 + kTile); ++b) {
+        for (size_t s = 0; s < subs; ++s) {
+          for (size_t q = q0; q < q1; ++q) out.position[(q * beams + b) * subs + s] = next++;
+        }
+      }
+    }
+  }
+  out.tile_begin.push_back(next);
 }
 
 FiringSchedule::FiringSchedule(const SensorModel& model) : model_(model) {

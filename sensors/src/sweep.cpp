@@ -26,8 +26,9 @@ struct Pending {
 struct Sweep::Impl {
   const FiringSchedule& schedule;
   const NoiseModel* noise;
-  RayBatch world;  // world-frame rays of one slice (sub-rays contiguous per primary ray)
+  RayBatch world;  // world-frame rays of one slice, in packet order
   std::vector<Hit> hits;
+  PacketLayout layout;  // grid index (ray k, sub-ray s) -> position in world and hits
   std::vector<Pending> pending;
   std::vector<Eigen::Matrix3f> rotation;  // world-from-sensor per column of the slice
   std::vector<Eigen::Vector3f> translation;
@@ -72,8 +73,9 @@ struct Sweep::Impl {
           rot * Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i]) + translation[c];
       Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
       if (noise) d = noise->jitter(d, *draws, i);
+      const uint32_t* at = &layout.position[k * subs];
       if (subs == 1) {
-        store_world_ray(k, org, rot * d);
+        store_world_ray(at[0], org, rot * d);
         continue;
       }
       // Footprint sub-rays span the divergence around the (jittered) direction.
@@ -82,7 +84,7 @@ struct Sweep::Impl {
       const Eigen::Vector3f ev = d.cross(eh);
       const std::vector<FootprintSample>& fp = noise->footprint(static_cast<int>(i % nb));
       for (size_t s = 0; s < subs; ++s) {
-        store_world_ray(k * subs + s, org,
+        store_world_ray(at[s], org,
                         rot * (d + fp[s].offset_h * eh + fp[s].offset_v * ev).normalized());
       }
     }
@@ -151,22 +153,23 @@ struct Sweep::Impl {
     Pending* out = &pending[k * max_returns];
     for (int r = 0; r < max_returns; ++r) out[r].kept = false;
     const int beam = local.beam[i];
-    const Hit* h = &hits[k * subs];
-    if (subs == 1 && !h[0].hit()) return;
+    const uint32_t* at = &layout.position[k * subs];
+    const auto h = [&](size_t s) -> const Hit& { return hits[at[s]]; };
+    if (subs == 1 && !h(0).hit()) return;
     thread_local std::vector<Echo> echoes;
     thread_local std::vector<SurfaceSample> samples;
     echoes.clear();
     samples.clear();
     HitLabels first_labels;
     for (size_t s = 0; s < subs; ++s) {
-      if (!h[s].hit()) continue;
-      const Eigen::Vector3f dw(world.dx[k * subs + s], world.dy[k * subs + s], world.dz[k * subs + s]);
-      const float c = std::abs(h[s].normal.dot(dw));
-      const HitLabels hl = caster.labels(h[s]);
+      if (!h(s).hit()) continue;
+      const Eigen::Vector3f dw(world.dx[at[s]], world.dy[at[s]], world.dz[at[s]]);
+      const float c = std::abs(h(s).normal.dot(dw));
+      const HitLabels hl = caster.labels(h(s));
       if (s == 0) first_labels = hl;
       const float rho = hl.reflectivity;
       const float w = subs > 1 ? noise->footprint(beam)[s].weight : 1.0f;
-      samples.push_back({h[s].distance, c, rho, w, static_cast<uint32_t>(s)});
+      samples.push_back({h(s).distance, c, rho, w, static_cast<uint32_t>(s)});
     }
     if (samples.empty()) return;
     if (subs > 1) {
@@ -193,7 +196,7 @@ struct Sweep::Impl {
       }
       if (!nr.kept) continue;
       Pending& p = out[r];
-      const Hit& hit = h[e.dominant_sub];
+      const Hit& hit = h(e.dominant_sub);
       const Eigen::Vector3f pt = o + static_cast<float>(nr.range_m) * d;
       p.kept = true;
       p.return_index = static_cast<uint8_t>(r);
@@ -205,7 +208,7 @@ struct Sweep::Impl {
       p.range = static_cast<float>(nr.range_m);
       p.clean_range = static_cast<float>(nr.clean_range_m);
       p.cos_incidence = static_cast<float>(e.cos_incidence);
-      p.labels = e.dominant_sub == 0 && h[0].hit() ? first_labels : caster.labels(hit);
+      p.labels = e.dominant_sub == 0 && h(0).hit() ? first_labels : caster.labels(hit);
       p.geometry = hit.geometry;
       p.primitive = hit.primitive;
       p.u = hit.u;
@@ -294,10 +297,19 @@ const PointFrame& Sweep::run(RayCaster& caster, const WorldAtTime& world, const 
     m.world.resize(n * m.subs);
     m.hits.resize(m.world.size());
     m.pending.resize(n * m.max_returns);
-    caster.parallel(n, 256, [&](size_t k0, size_t k1) {
-      m.make_world_rays(local, r0, k0, k1, c0, &draws);
-      caster.cast_serial(m.world, m.hits, k0 * m.subs, k1 * m.subs);
-      for (size_t k2 = k0; k2 != k1; ++k2) m.resolve(caster, local, r0 + k2, k2, &draws);
+    // Tiles of the packet layout in parallel: rays, casts and echoes of each tile together.
+    packet_layout(static_cast<size_t>(c1 - c0), nb, m.subs, m.layout);
+    const size_t beam_chunks = (nb + 15) / 16;
+    caster.parallel(m.layout.tiles(), 1, [&](size_t t0, size_t t1) {
+      for (size_t t = t0; t != t1; ++t) {
+        const size_t q0 = (t / beam_chunks) * 16, q1 = std::min<size_t>(c1 - c0, q0 + 16);
+        const size_t b0 = (t % beam_chunks) * 16, b1 = std::min(nb, b0 + 16);
+        for (size_t q = q0; q < q1; ++q) m.make_world_rays(local, r0, q * nb + b0, q * nb + b1, c0, &draws);
+        caster.cast_serial(m.world, m.hits, m.layout.tile_begin[t], m.layout.tile_begin[t + 1]);
+        for (size_t q = q0; q < q1; ++q) {
+          for (size_t j = q * nb + b0; j < q * nb + b1; ++j) m.resolve(caster, local, r0 + j, j, &draws);
+        }
+      }
     });
     m.append(local, r0, n);
   }

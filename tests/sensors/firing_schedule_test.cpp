@@ -90,5 +90,31 @@ TEST(FiringSchedule, RisleyPatternStaysInsideItsFovAndDoesNotRepeat) {
   EXPECT_NEAR(hi, 52.0 * kDeg, 1.5 * kDeg);
 }
 
+TEST(PacketLayout, IsAPermutationWhosePacketsRunAlongOneBeam) {
+  // 37 columns x 21 beams x 3 sub-rays: tiles at the edges are partial.
+  const size_t columns = 37, beams = 21, subs = 3;
+  PacketLayout layout;
+  packet_layout(columns, beams, subs, layout);
+  const size_t n = columns * beams * subs;
+  ASSERT_EQ(layout.position.size(), n);
+  std::vector<int> grid_of(n, -1);
+  for (size_t g = 0; g < n; ++g) {
+    ASSERT_LT(layout.position[g], n);
+    ASSERT_EQ(grid_of[layout.position[g]], -1) << "two grid indices share position " << layout.position[g];
+    grid_of[layout.position[g]] = static_cast<int>(g);
+  }
+  EXPECT_EQ(layout.tiles(), 3u * 2u);
+  EXPECT_EQ(layout.tile_begin.front(), 0u);
+  EXPECT_EQ(layout.tile_begin.back(), n);
+  // Inside a tile, runs of consecutive positions are one (beam, sub-ray) over successive columns.
+  for (size_t t = 0; t < layout.tiles(); ++t) {
+    const size_t tile_columns = t / 2 == 2 ? 5 : 16;
+    for (size_t p = layout.tile_begin[t]; p < layout.tile_begin[t + 1]; p += tile_columns) {
+      const size_t g0 = grid_of[p];
+      for (size_t k = 1; k < tile_columns; ++k) EXPECT_EQ(static_cast<size_t>(grid_of[p + k]), g0 + k * beams * subs);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bml::sensors

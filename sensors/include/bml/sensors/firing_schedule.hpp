@@ -22,6 +22,17 @@ struct RayBatch {
   void reserve(size_t n);
 };
 
+// Where each ray of a column-major grid (`columns` x `beams` rays, `subs` sub-rays per ray,
+// index (c * beams + b) * subs + s) goes so that packets are coherent: tiles of up to 16
+// columns x 16 beams, and inside a tile one beam's sub-ray across the columns is contiguous.
+// A 16-ray packet is then one beam sweeping its neighbouring columns.
+struct PacketLayout {
+  std::vector<uint32_t> position;   // per grid index
+  std::vector<size_t> tile_begin;   // tile t holds positions [tile_begin[t], tile_begin[t + 1])
+  size_t tiles() const { return tile_begin.empty() ? 0 : tile_begin.size() - 1; }
+};
+void packet_layout(size_t columns, size_t beams, size_t subs, PacketLayout& out);
+
 class FiringSchedule {
  public:
   explicit FiringSchedule(const SensorModel& model);
