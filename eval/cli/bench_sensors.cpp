@@ -130,14 +130,12 @@ void run(bml::bench::Report& report) {
   report.compare("cast: packets, 2 threads", n / t_two / 1e6, "packets, 1 thread", n / t_one / 1e6, "Mrays/s",
                  true);
 
-  // The same rays through MuJoCo's mj_ray on the scene as primitives (one thread); every 4th
-  // ray keeps the reference short.
+  // The same rays through MuJoCo's mj_ray on the scene as primitives (one thread).
   MjScene mj(scene_mjcf(scene));
-  const size_t mj_rays = rays.size() / 4;
+  const size_t mj_rays = rays.size();
   std::vector<double> mj_dist(rays.size(), -1.0);
   auto cast_mj = [&] {
-    for (size_t k = 0; k < mj_rays; ++k) {
-      const size_t i = 4 * k;
+    for (size_t i = 0; i < mj_rays; ++i) {
       const mjtNum p[3] = {rays.ox[i], rays.oy[i], rays.oz[i]}, v[3] = {rays.dx[i], rays.dy[i], rays.dz[i]};
       int geom = -1;
       mj_dist[i] = mj_ray(mj.model, mj.data, p, v, nullptr, 1, -1, &geom);
@@ -147,8 +145,7 @@ void run(bml::bench::Report& report) {
       "embree packets / mj_ray, 1 thread", [&] { packets.cast(rays, hits); }, cast_mj);
   packets.cast(rays, hits);
   size_t agree = 0;
-  for (size_t k = 0; k < mj_rays; ++k) {
-    const size_t i = 4 * k;
+  for (size_t i = 0; i < mj_rays; ++i) {
     const bool a = hits[i].hit(), b = mj_dist[i] >= 0;
     agree += (a == b) && (!a || std::abs(hits[i].distance - mj_dist[i]) < 0.05);
   }
