@@ -39,6 +39,8 @@ bml_add_module(capture_torch
     torch/src/mma.cpp
     torch/src/stgcn.cpp
     torch/src/bmlicap_model.cpp
+    torch/src/baselines.cpp
+    torch/src/capture_net.cpp
     torch/src/loss.cpp
     torch/src/checkpoint.cpp
     torch/src/distributed.cpp

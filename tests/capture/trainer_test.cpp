@@ -128,6 +128,34 @@ TEST(Trainer, InferWritesSmplConventionPredictions) {
   EXPECT_LT(d, 8.0);
 }
 
+TEST(Trainer, BaselinesTrainOnTheSameDataPathAndInfer) {
+  const fs::path scratch = test::scratch_dir();
+  for (const char* arch : {"lidarcap", "livehps"}) {
+    capture::TrainConfig c = small_config();
+    c.architecture = arch;
+    const TrainSummary s = train(c, run_in(scratch / arch));
+    ASSERT_EQ(s.history.size(), 2u) << arch;
+    // The joint term takes L_M's place and falls; the checkpoint names its architecture.
+    EXPECT_GT(s.history.front().loss_motion, 0.0) << arch;
+    EXPECT_LT(s.history.back().loss, s.history.front().loss) << arch;
+    EXPECT_TRUE(std::isfinite(s.best_val_mpjpe_mm)) << arch;
+    InferRun r;
+    r.data = dataset_dir();
+    r.checkpoint = scratch / arch / "best.pt";
+    r.out = scratch / (std::string(arch) + "_pred");
+    r.split = "all";
+    EXPECT_EQ(infer(r).frames, 5 * 24) << arch;
+    const npy::Archive a = npy::load_npz(r.out / "seq_000000.npz");
+    EXPECT_EQ(a.at("joints").shape[1], 24u) << arch;
+  }
+  // LiveHPS has no PointNet++ to take pre-trained weights.
+  capture::TrainConfig c = small_config();
+  c.architecture = "livehps";
+  c.encoder.resolved = scratch / "lidarcap" / "best.pt";
+  c.encoder.text = c.encoder.resolved.string();
+  EXPECT_THROW(train(c, run_in(scratch / "livehps_encoder")), InputError);
+}
+
 TEST(Trainer, PretrainedEncoderLoadsIntoTraining) {
   const fs::path scratch = test::scratch_dir();
   capture::TrainConfig c = small_config();

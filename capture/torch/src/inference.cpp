@@ -17,6 +17,7 @@
 #include "bml/capture_torch/checkpoint.hpp"
 #include "bml/capture_torch/stgcn.hpp"
 #include "bml/capture_torch/trainer.hpp"
+#include "capture_net.hpp"
 #include "training_common.hpp"
 
 namespace bml::capture_torch {
@@ -35,9 +36,9 @@ InferSummary infer(const InferRun& run) {
     throw InputError(run.checkpoint.string() + ": not a bmlicap training checkpoint (" + e.what() + ")");
   }
   if (run.refine_steps > 0) c.refine_steps = run.refine_steps;
-  BmlicapModel model(model_config(c));
-  load_checkpoint(run.checkpoint, *model, nullptr, true);
-  model->eval();
+  const CaptureNet model(c);
+  load_checkpoint(run.checkpoint, model.module(), nullptr, true);
+  model.module().eval();
   const auto body_model = bodies::open_body();
   const bodies::TorchBody body(*body_model);
   // The rest pelvis of the zero shape: SMPL trans = pelvis - rest pelvis.
@@ -64,7 +65,7 @@ InferSummary infer(const InferRun& run) {
       for (size_t i = w0; i < std::min(windows.size(), w0 + static_cast<size_t>(batch)); ++i)
         idx.push_back(i);
       const capture::Batch b = capture::assemble_batch(windows, idx);
-      const BmlicapOutput out = model->forward(to_tensor(b.points));
+      const BmlicapOutput out = model.forward(to_tensor(b.points));
       const torch::Tensor offset = to_tensor(b.offset);
       for (size_t k = 0; k < idx.size(); ++k) {
         const capture::Window& w = windows[idx[k]];
@@ -142,14 +143,14 @@ double inference_frames_per_second(const capture::TrainConfig& c, int threads, d
   keep_freed_memory();
   torch::NoGradGuard no_grad;
   torch::manual_seed(c.seed);
-  BmlicapModel model(model_config(c));
-  model->eval();
+  const CaptureNet model(c);
+  model.module().eval();
   const torch::Tensor points = torch::randn({c.batch, c.window, c.points, 3}) * 0.3;
-  model->forward(points);  // warm-up
+  model.forward(points);  // warm-up
   int64_t frames = 0;
   const auto t0 = std::chrono::steady_clock::now();
   do {
-    model->forward(points);
+    model.forward(points);
     frames += static_cast<int64_t>(c.batch) * c.window;
   } while (seconds_since(t0) < min_seconds);
   return static_cast<double>(frames) / seconds_since(t0);

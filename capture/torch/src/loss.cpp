@@ -64,15 +64,12 @@ torch::Tensor BmlicapLoss::fk(const torch::Tensor& rotmats, const torch::Tensor&
   return body_->joints(rotmats.reshape({b * t, 24, 3, 3}), beta).view({b, t, 24, 3});
 }
 
-LossTerms BmlicapLoss::operator()(const std::vector<torch::Tensor>& levels, const torch::Tensor& rotmats,
-                                  const LossTargets& target) const {
+void BmlicapLoss::rotation_terms(const torch::Tensor& rotmats, const LossTargets& target, LossTerms& out) const {
   check_rotmats(rotmats, "predicted rotations");
   check_rotmats(target.rotmats, "target rotations");
   if (!rotmats.sizes().equals(target.rotmats.sizes()))
     throw InputError("BmlicapLoss: rotation shapes differ");
   const double per_frame = static_cast<double>(rotmats.size(0) * rotmats.size(1) * 24);
-  LossTerms out;
-  out.motion = motion_loss(levels, target.levels, options_.mask_end_handles);
   if (options_.theta == ThetaLoss::kRotmat) {
     out.theta = (rotmats - target.rotmats).pow(2).sum() / per_frame;
   } else {
@@ -89,6 +86,23 @@ LossTerms BmlicapLoss::operator()(const std::vector<torch::Tensor>& levels, cons
   }
   out.fk = (fk(rotmats, target.betas) - want).pow(2).sum() / per_frame;
   out.total = options_.w_motion * out.motion + options_.w_theta * out.theta + options_.w_fk * out.fk;
+}
+
+LossTerms BmlicapLoss::operator()(const std::vector<torch::Tensor>& levels, const torch::Tensor& rotmats,
+                                  const LossTargets& target) const {
+  LossTerms out;
+  out.motion = motion_loss(levels, target.levels, options_.mask_end_handles);
+  rotation_terms(rotmats, target, out);
+  return out;
+}
+
+LossTerms BmlicapLoss::joints(const torch::Tensor& joints, const torch::Tensor& target_joints,
+                              const torch::Tensor& rotmats, const LossTargets& target) const {
+  if (joints.dim() != 4 || joints.size(3) != 3 || !joints.sizes().equals(target_joints.sizes()))
+    throw InputError("BmlicapLoss: joints and their targets must both be (B, T, K, 3)");
+  LossTerms out;
+  out.motion = (joints - target_joints).pow(2).sum() / static_cast<double>(joints.size(0) * joints.size(1) * joints.size(2));
+  rotation_terms(rotmats, target, out);
   return out;
 }
 

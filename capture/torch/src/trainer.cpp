@@ -19,6 +19,7 @@
 
 #include "bml/capture_torch/bmlicap_model.hpp"
 #include "bml/capture_torch/checkpoint.hpp"
+#include "capture_net.hpp"
 #include "bml/capture_torch/distributed.hpp"
 #include "bml/capture_torch/loss.hpp"
 #include "bml/capture_torch/stgcn.hpp"
@@ -36,17 +37,17 @@ struct Validation {
 };
 
 // Validation metrics over every real (not padded) frame of the cache.
-Validation validate(BmlicapModel& model, const bodies::TorchBody& body, const capture::WindowCache& cache,
+Validation validate(const CaptureNet& model, const bodies::TorchBody& body, const capture::WindowCache& cache,
                     int batch, const torch::Tensor& mean_pose) {
   torch::NoGradGuard no_grad;
-  model->eval();
+  model.module().eval();
   Validation v;
   double sum = 0, sum_fk = 0, sum_pa = 0, sum_mean = 0;
   for (size_t b0 = 0; b0 < cache.size(); b0 += static_cast<size_t>(batch)) {
     std::vector<size_t> idx;
     for (size_t i = b0; i < std::min(cache.size(), b0 + static_cast<size_t>(batch)); ++i) idx.push_back(i);
     const BatchTensors t = tensors(cache.batch(idx));
-    const BmlicapOutput out = model->forward(t.points);
+    const BmlicapOutput out = model.forward(t.points);
     const int64_t bt = t.rotmats.size(0) * t.rotmats.size(1);
     const auto zero = torch::zeros({bt, body.num_betas()});
     const auto fk_pred = body.joints(out.rotmats.reshape({bt, 24, 3, 3}), zero);
@@ -61,7 +62,7 @@ Validation validate(BmlicapModel& model, const bodies::TorchBody& body, const ca
     sum_mean += frame_mean(root_aligned_errors(mean_pose.expand_as(t.joints), t.joints));
     v.frames += mask.sum().item<double>();
   }
-  model->train();
+  model.module().train();
   if (v.frames > 0) {
     v.mpjpe_mm = 1000 * sum / v.frames;
     v.mpjpe_fk_mm = 1000 * sum_fk / v.frames;
@@ -152,9 +153,11 @@ std::string config_yaml(const capture::TrainConfig& c) {
 }
 
 // The encoder's pre-trained weights, when the config names them.
-void load_encoder(BmlicapModel& model, const capture::TrainConfig& c) {
+void load_encoder(const CaptureNet& model, const capture::TrainConfig& c) {
   if (c.encoder.empty()) return;
-  auto encoder = model->encoder();
+  auto encoder = model.encoder();
+  if (encoder.is_empty())
+    throw InputError("train.encoder: the " + c.architecture + " architecture has no PointNet++ encoder to load");
   load_checkpoint(c.encoder.resolved, *encoder, nullptr, true);
   if (c.freeze_encoder)
     for (auto& p : encoder->parameters()) p.set_requires_grad(false);
@@ -185,24 +188,24 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
 
   // Model, loss, optimiser; rank 0's initial weights everywhere.
   torch::manual_seed(c.seed);
-  BmlicapModel model(model_config(c));
+  const CaptureNet model(c);
   load_encoder(model, c);
   const auto body_model = bodies::open_body();
   auto body = std::make_shared<const bodies::TorchBody>(*body_model);
   const BmlicapLoss loss_fn(body, loss_options(c));
   std::vector<torch::Tensor> params;
-  for (auto& p : model->parameters())
+  for (auto& p : model.module().parameters())
     if (p.requires_grad()) params.push_back(p);
   torch::optim::AdamW opt(params, torch::optim::AdamWOptions(c.lr).weight_decay(c.weight_decay));
   {
     torch::NoGradGuard g;
-    std::vector<torch::Tensor> state = model->parameters();
-    for (auto& b : model->buffers()) state.push_back(b);
+    std::vector<torch::Tensor> state = model.module().parameters();
+    for (auto& b : model.module().buffers()) state.push_back(b);
     group.broadcast(state);
   }
 
   TrainSummary summary;
-  summary.parameters = parameter_count(*model);
+  summary.parameters = parameter_count(model.module());
   summary.train_windows = train_cache.size();
   summary.val_windows = val_cache.size();
   summary.last = run.out / "last.pt";
@@ -212,7 +215,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   int64_t step = 0;
   double best = std::numeric_limits<double>::infinity();
   if (run.resume && fs::exists(summary.last)) {
-    const CheckpointMeta meta = load_checkpoint(summary.last, *model, &opt, true);
+    const CheckpointMeta meta = load_checkpoint(summary.last, model.module(), &opt, true);
     const json m = json::parse(meta.json);
     start_epoch = static_cast<int>(meta.epoch);
     step = meta.step;
@@ -227,7 +230,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   if (mine == 0) throw InputError("train: fewer batches than processes; lower batch or world size");
   const int64_t total_steps = static_cast<int64_t>(mine) * c.epochs;
   const int last_epoch = run.max_epochs > 0 ? std::min(c.epochs, start_epoch + run.max_epochs) : c.epochs;
-  model->train();
+  model.module().train();
   for (int epoch = start_epoch; epoch < last_epoch; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     // Dropout and every other LibTorch draw of this epoch.
@@ -245,14 +248,17 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
           batches[k * static_cast<size_t>(run.world_size) + static_cast<size_t>(run.rank)]));
       const double lr = learning_rate(c, step, total_steps);
       set_lr(opt, lr);
-      const BmlicapOutput out = model->forward(t.points);
+      const BmlicapOutput out = model.forward(t.points);
       LossTargets target;
       target.levels = t.levels;
       target.rotmats = t.rotmats;
       target.betas = t.betas;
       // L_M on the aggregated levels by default: their finest anchors are the joint prediction.
+      // The baselines have no levels: a joint term takes L_M's place.
       const LossTerms terms =
-          loss_fn(c.motion_loss_on == "tmt" ? out.levels : out.refined, out.rotmats, target);
+          !model.has_motion_levels()
+              ? loss_fn.joints(out.joints, t.joints, out.rotmats, target)
+              : loss_fn(c.motion_loss_on == "tmt" ? out.levels : out.refined, out.rotmats, target);
       opt.zero_grad();
       terms.total.backward();
       std::vector<torch::Tensor> grads;
@@ -264,7 +270,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
       // Batch-norm statistics follow rank 0, as DistributedDataParallel's broadcast_buffers.
       if (run.world_size > 1) {
         torch::NoGradGuard g;
-        group.broadcast(model->buffers());
+        group.broadcast(model.module().buffers());
       }
       ++step;
       const double n = static_cast<double>(k + 1);
@@ -295,8 +301,8 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
       json meta{{"config", config_yaml(c)}, {"best_val_mpjpe_mm", best}, {"history", json::array()}};
       for (const auto& r : summary.history) meta["history"].push_back(record_json(r));
       CheckpointMeta cm{meta.dump(), step, epoch + 1};
-      if (improved) save_checkpoint(summary.best, *model, nullptr, cm);
-      save_checkpoint(summary.last, *model, &opt, cm);
+      if (improved) save_checkpoint(summary.best, model.module(), nullptr, cm);
+      save_checkpoint(summary.last, model.module(), &opt, cm);
       write_metrics(run.out, summary.history);
       spdlog::info(
           "train: epoch {}/{} loss {:.4f} (M {:.4f} theta {:.4f} FK {:.4f}) val MPJPE {:.1f} mm (FK {:.1f}, "
@@ -307,7 +313,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     }
     // Other ranks keep their parameters beside, to show they agree with rank 0's.
     if (!lead)
-      save_checkpoint(run.out / fmt::format("last.rank{}.pt", run.rank), *model, nullptr,
+      save_checkpoint(run.out / fmt::format("last.rank{}.pt", run.rank), model.module(), nullptr,
                       CheckpointMeta{"{}", step, epoch + 1});
     group.barrier();
   }

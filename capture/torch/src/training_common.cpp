@@ -16,18 +16,22 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void clamp_centroids(PointNet2Options& options, int64_t points) {
+  // Fewer points than a stage's centroids: every point becomes a centroid.
+  int64_t available = points;
+  for (auto& stage : options.stages) {
+    if (stage.group_all) continue;
+    stage.npoint = std::min<int64_t>(stage.npoint, available);
+    available = stage.npoint;
+  }
+}
+
 BmlicapConfig model_config(const capture::TrainConfig& c) {
   BmlicapConfig m = BmlicapConfig::preset(c.model);
   m.schedule.frames = c.window;
   m.schedule.handles_as_offsets = c.handles_as_offsets;
   m.num_points = c.points;
-  // Fewer points than a stage's centroids: every point becomes a centroid.
-  int64_t available = c.points;
-  for (auto& stage : m.pointnet.stages) {
-    if (stage.group_all) continue;
-    stage.npoint = std::min<int64_t>(stage.npoint, available);
-    available = stage.npoint;
-  }
+  clamp_centroids(m.pointnet, c.points);
   m.handles_as_offsets = c.handles_as_offsets;
   m.mask_same_level_causal = c.mask_same_level_causal;
   m.ik_feature = c.ik_feature == "tmt" ? IkFeature::kTmt : IkFeature::kPointNet;

@@ -13,6 +13,8 @@
 namespace bml::capture_torch {
 
 double seconds_since(std::chrono::steady_clock::time_point t0);
+// Caps every set-abstraction stage's centroids at the points it gets.
+void clamp_centroids(PointNet2Options& options, int64_t points);
 BmlicapConfig model_config(const capture::TrainConfig& c);
 LossOptions loss_options(const capture::TrainConfig& c);
 // A copy of the buffer as a tensor.

@@ -11,6 +11,7 @@ namespace bml::capture {
 
 struct TrainConfig {
   // Model.
+  std::string architecture = "bmlicap";
   std::string model = "tiny";
   std::string ik_feature = "pointnet";
   std::string rot6d = "column";
@@ -55,6 +56,10 @@ struct TrainConfig {
 
   template <class V>
   void visit(V& v) {
+    v.field("architecture", architecture,
+            cfg::doc("bmlicap, or a baseline on the same data path: lidarcap (PointNet++ + biGRU + STGCN IK), "
+                     "livehps (PointNet + biGRU + STGCN IK)")
+                .one_of({"bmlicap", "lidarcap", "livehps"}));
     v.field("model", model, cfg::doc("network size").one_of({"tiny", "small", "paper"}));
     v.field("ik_feature", ik_feature,
             cfg::doc("per-frame feature fed to the IK solver").one_of({"pointnet", "tmt"}));

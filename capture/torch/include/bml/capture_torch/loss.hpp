@@ -55,10 +55,16 @@ class BmlicapLoss {
   LossTerms operator()(const BmlicapOutput& output, const LossTargets& target) const {
     return (*this)(output.levels, output.rotmats, target);
   }
+  // The baselines' loss: the motion term replaced by the joint term
+  // L_J = (1 / (K T)) sum_t ||Ĵ_t - J_t||^2 on joints (B, T, K, 3), weighted by w_motion.
+  LossTerms joints(const torch::Tensor& joints, const torch::Tensor& target_joints, const torch::Tensor& rotmats,
+                   const LossTargets& target) const;
   const LossOptions& options() const { return options_; }
 
  private:
   torch::Tensor fk(const torch::Tensor& rotmats, const torch::Tensor& betas) const;  // (B, T, 24, 3)
+  // L_theta and L_FK into out; total = w_motion * out.motion + the two.
+  void rotation_terms(const torch::Tensor& rotmats, const LossTargets& target, LossTerms& out) const;
   std::shared_ptr<const bodies::TorchBody> body_;
   LossOptions options_;
 };
