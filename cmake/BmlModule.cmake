@@ -70,6 +70,8 @@ function(bml_add_test file)
   gtest_discover_tests(${exe}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
-               ENVIRONMENT "BML_SOURCE_DIR=${PROJECT_SOURCE_DIR};BML_BINARY_DIR=${PROJECT_BINARY_DIR};OMP_WAIT_POLICY=passive"
+               # One variable only: list values are split here; the build tree is compiled into
+               # bml_testsupport (binary_dir()).
+               ENVIRONMENT "BML_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     DISCOVERY_TIMEOUT 120)
 endfunction()

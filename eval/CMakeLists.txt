@@ -12,15 +12,38 @@ bml_add_module(eval
     src/stage_train.cpp
     src/stage_evaluate.cpp
     src/evaluate_dataset.cpp
+    src/sweep.cpp
+    src/stage_sweep.cpp
+    src/stage_report.cpp
+    src/report.cpp
+    src/report_input.cpp
+    src/report_tables.cpp
+    src/report_plots.cpp
+    src/report_html.cpp
   PUBLIC_DEPS
     bml::core
     bml::capture
     bml::sim
   PRIVATE_DEPS
     bml::bodies
+    bml::dataset
     bml::capture_torch
     TBB::tbb
     nlohmann_json::nlohmann_json)
+
+# The HTML report's page template, style and viewer script, embedded as string constants at build time.
+file(GLOB BML_REPORT_ASSETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/assets/*.html
+     ${CMAKE_CURRENT_SOURCE_DIR}/assets/*.css ${CMAKE_CURRENT_SOURCE_DIR}/assets/*.js)
+set(BML_REPORT_ASSETS_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/report_assets.hpp)
+add_custom_command(
+  OUTPUT ${BML_REPORT_ASSETS_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DASSET_DIR=${CMAKE_CURRENT_SOURCE_DIR}/assets -DOUT=${BML_REPORT_ASSETS_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/assets/embed.cmake
+  DEPENDS ${BML_REPORT_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/assets/embed.cmake
+  COMMENT "Embedding the report assets"
+  VERBATIM)
+target_sources(bml_eval PRIVATE ${BML_REPORT_ASSETS_HEADER})
+target_include_directories(bml_eval PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 file(GLOB BML_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(bmlicap ${BML_CLI_SOURCES})

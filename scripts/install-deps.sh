@@ -14,8 +14,8 @@ packages=(
   # small libraries
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
   librandom123-dev libxxhash-dev libssl-dev libcairo2-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy
+  # tests and benchmarks; headless Chromium renders the sweep report's page in its test
+  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy chromium
 )
 
 missing=()

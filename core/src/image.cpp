@@ -54,6 +54,41 @@ Canvas::Canvas(int width, int height, Rgb background) : impl_(std::make_unique<I
   cairo_paint(impl_->cr);
 }
 
+Canvas Canvas::read_png(const std::filesystem::path& path) {
+  const std::string bytes = read_file(path);
+  if (bytes.size() < 8 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0)
+    throw InputError(path.string() + ": not a PNG file");
+  // Decode from memory so a read error names this file rather than cairo's stdio.
+  struct Source {
+    const std::string* bytes;
+    size_t offset;
+  } source{&bytes, 0};
+  auto reader = [](void* closure, unsigned char* data, unsigned int len) -> cairo_status_t {
+    auto* s = static_cast<Source*>(closure);
+    if (s->offset + len > s->bytes->size()) return CAIRO_STATUS_READ_ERROR;
+    std::memcpy(data, s->bytes->data() + s->offset, len);
+    s->offset += len;
+    return CAIRO_STATUS_SUCCESS;
+  };
+  cairo_surface_t* png = cairo_image_surface_create_from_png_stream(reader, &source);
+  if (cairo_surface_status(png) != CAIRO_STATUS_SUCCESS) {
+    const std::string why = cairo_status_to_string(cairo_surface_status(png));
+    cairo_surface_destroy(png);
+    throw InputError(path.string() + ": cannot decode PNG: " + why);
+  }
+  // Composite over a white canvas of the same size.
+  const int w = cairo_image_surface_get_width(png), h = cairo_image_surface_get_height(png);
+  if (w <= 0 || h <= 0 || w > 32768 || h > 32768) {
+    cairo_surface_destroy(png);
+    throw InputError(path.string() + ": unsupported PNG size " + std::to_string(w) + "x" + std::to_string(h));
+  }
+  Canvas canvas(w, h);
+  cairo_set_source_surface(canvas.impl_->cr, png, 0, 0);
+  cairo_paint(canvas.impl_->cr);
+  cairo_surface_destroy(png);
+  return canvas;
+}
+
 Canvas::~Canvas() = default;
 Canvas::Canvas(Canvas&&) noexcept = default;
 Canvas& Canvas::operator=(Canvas&&) noexcept = default;

@@ -46,6 +46,10 @@ void draw_line_plot(Canvas& c, const LinePlot& p, int x, int y, int w, int h) {
     y0 = 0;
     y1 = 1;
   }
+  if (p.y_range && std::isfinite(ty(p.y_range->first)) && std::isfinite(ty(p.y_range->second))) {
+    y0 = std::min(ty(p.y_range->first), ty(p.y_range->second));
+    y1 = std::max(ty(p.y_range->first), ty(p.y_range->second));
+  }
   if (x1 - x0 < 1e-12) {
     x0 -= 0.5;
     x1 += 0.5;
@@ -85,7 +89,7 @@ void draw_line_plot(Canvas& c, const LinePlot& p, int x, int y, int w, int h) {
   // Series with markers, then the legend.
   for (size_t k = 0; k < p.series.size(); ++k) {
     const auto& s = p.series[k];
-    const Rgb col = label_color(static_cast<int>(k) + 1);
+    const Rgb col = s.color ? *s.color : label_color(static_cast<int>(k) + 1);
     std::vector<double> X, Y;
     for (size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;

@@ -1,5 +1,6 @@
 // `bmlicap run CONFIG`: the main job, the stages listed in the config's run.stages.
 #include <cstdio>
+#include <filesystem>
 
 #include "bml/eval/pipeline.hpp"
 #include "command.hpp"
@@ -35,6 +36,8 @@ void setup(CLI::App& app) {
                                   : bml::ExistingOutput::kRefuse;
     const auto out = bml::eval::run_pipeline(o->run);
     std::printf("run finished: outputs in %s (manifest.json lists every file)\n", out.c_str());
+    if (std::filesystem::exists(out / "report" / "index.html"))
+      std::printf("report: %s\n", (out / "report" / "index.html").c_str());
   });
 }
 

@@ -63,10 +63,10 @@ JointSequence mean_training_pose(const fs::path& data) {
 }  // namespace
 
 DatasetEvaluation evaluate_dataset(const fs::path& pred_dir, const fs::path& data, const std::string& split,
-                                   const MetricOptions& options) {
+                                   const MetricOptions& options, const fs::path& mean_pose_data) {
   const std::vector<std::string> names = split_sequences(data, split);
   if (names.empty()) throw InputError(data.string() + ": the " + split + " split has no sequences");
-  const JointSequence mean = mean_training_pose(data);
+  const JointSequence mean = mean_training_pose(mean_pose_data.empty() ? data : mean_pose_data);
   std::vector<JointSequence> preds, gts, baseline;
   std::vector<double> occlusion;
   DatasetEvaluation e;

@@ -16,13 +16,27 @@ const std::vector<Stage>& stages() {
   static const std::vector<Stage> all = {
       {"generate", "synthetic LiDAR dataset of the configured scene into <out>/dataset (as bmlicap generate)",
        validate_generate, run_generate},
-      {"train", "BMLiCap training on <out>/dataset into <out>/train (as bmlicap train)", validate_train,
-       run_train},
+      {"pretrain",
+       "PointNet++ pre-training on the human instances of <out>/dataset into <out>/pretrain; the train stage "
+       "then starts from its encoder (as bmlicap pretrain)",
+       validate_pretrain, run_pretrain},
+      {"train",
+       "BMLiCap training on <out>/dataset into <out>/train, and each baseline into <out>/train_<name> (as "
+       "bmlicap train)",
+       validate_train, run_train},
       {"infer",
        "sliding-window inference of <out>/train/best.pt on the evaluated split into <out>/predictions",
        validate_infer, run_infer},
       {"evaluate", "metrics of the predictions against the ground truth, beside a mean-pose baseline",
        validate_evaluate, run_evaluate},
+      {"sweep",
+       "every trained model on fresh test scenarios at each occlusion level x frame-drop rate, scored into "
+       "<out>/sweep/results.json (as bmlicap sweep)",
+       validate_sweep, run_sweep_stage},
+      {"report",
+       "the sweep as report.csv, report.md, PNG plots and index.html with a 3D viewer into <out>/report (as "
+       "bmlicap report)",
+       validate_report, run_report},
       {"representation_study",
        "compression study of the motion representations (Bezier+TAD, linear, DCT, B-spline) on the "
        "configured motion",

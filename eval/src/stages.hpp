@@ -7,6 +7,9 @@ namespace bml::eval {
 void validate_generate(const RunConfig& config);
 void run_generate(StageContext& context);
 
+void validate_pretrain(const RunConfig& config);
+void run_pretrain(StageContext& context);
+
 void validate_train(const RunConfig& config);
 void run_train(StageContext& context);
 
@@ -15,6 +18,12 @@ void run_infer(StageContext& context);
 
 void validate_evaluate(const RunConfig& config);
 void run_evaluate(StageContext& context);
+
+void validate_sweep(const RunConfig& config);
+void run_sweep_stage(StageContext& context);
+
+void validate_report(const RunConfig& config);
+void run_report(StageContext& context);
 
 void validate_representation_study(const RunConfig& config);
 void run_representation_study(StageContext& context);

@@ -208,8 +208,7 @@ int free_port() {
 // Two `bmlicap train` processes on loopback: gradients are all-reduced, so both ranks end with
 // identical parameters, and those differ from a single-process run on rank 0's batches only.
 TEST(Trainer, TwoProcessesOnLoopbackHoldIdenticalParameters) {
-  const char* bin = std::getenv("BML_BINARY_DIR");
-  const fs::path exe = fs::path(bin ? bin : "build") / "bin" / "bmlicap";
+  const fs::path exe = test::binary_dir() / "bin" / "bmlicap";
   if (!fs::exists(exe)) GTEST_SKIP() << "bmlicap not built: " << exe;
   const fs::path scratch = test::scratch_dir();
   const fs::path out = scratch / "ddp";

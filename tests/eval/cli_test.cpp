@@ -21,8 +21,7 @@ struct Result {
 };
 
 Result bmlicap(const std::string& args) {
-  const char* bin = std::getenv("BML_BINARY_DIR");
-  const std::string cmd = std::string(bin ? bin : "build") + "/bin/bmlicap " + args + " 2>&1 </dev/null";
+  const std::string cmd = (bml::test::binary_dir() / "bin" / "bmlicap").string() + " " + args + " 2>&1 </dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -185,6 +184,23 @@ TEST(Cli, BenchJsonHoldsEveryPrintedFigure) {
 namespace {
 
 // The README's main job, on its embedded defaults.
+TEST(Cli, SweepRefusesBadModelsWithExit2AndNoOutput) {
+  const auto dir = bml::test::scratch_dir();
+  const char* src = std::getenv("BML_SOURCE_DIR");
+  const std::string config = (fs::path(src ? src : ".") / "configs" / "quickstart.yaml").string();
+  const std::string out = " --out " + (dir / "s").string();
+  const Result format = bmlicap("sweep --config " + config + out + " --model nameonly --train-data " + dir.string());
+  EXPECT_EQ(format.code, 2) << format.output;
+  EXPECT_NE(format.output.find("NAME=CHECKPOINT"), std::string::npos) << format.output;
+  const Result missing =
+      bmlicap("sweep --config " + config + out + " --model mine=" + (dir / "none.pt").string() + " --train-data " +
+              dir.string());
+  EXPECT_EQ(missing.code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("none.pt"), std::string::npos) << missing.output;
+  EXPECT_EQ(bmlicap("sweep --config " + config + out + " --model mine=x.pt").code, 2);
+  EXPECT_FALSE(fs::exists(dir / "s"));
+}
+
 TEST(Cli, QuickstartRunsEveryStage) {
   const auto dir = bml::test::scratch_dir();
   const char* src = std::getenv("BML_SOURCE_DIR");
@@ -201,6 +217,15 @@ TEST(Cli, QuickstartRunsEveryStage) {
   EXPECT_GT(e["frames"].get<long>(), 0);
   EXPECT_GT(e["prediction"]["mpjpe_mm"].get<double>(), 0.0);
   EXPECT_GT(e["baseline_mean_pose"]["mpjpe_mm"].get<double>(), 0.0);
+  // The sweep over every trained model and its report.
+  EXPECT_TRUE(fs::exists(dir / "q" / "train_lidarcap" / "best.pt"));
+  EXPECT_TRUE(fs::exists(dir / "q" / "pretrain" / "encoder.pt"));
+  const auto sweep = nlohmann::json::parse(bml::read_file(dir / "q" / "sweep" / "results.json"));
+  EXPECT_EQ(sweep["rows"].size(), 5u * 3u * 3u);
+  EXPECT_TRUE(fs::exists(dir / "q" / "report" / "index.html"));
+  EXPECT_TRUE(fs::exists(dir / "q" / "report" / "mpjpe_mm_vs_occlusion.png"));
+  EXPECT_NE(r.output.find("report: " + (dir / "q" / "report" / "index.html").string()), std::string::npos)
+      << r.output;
   // The same scores again from the command line.
   const Result again = bmlicap("evaluate --pred " + (dir / "q" / "predictions").string() + " --data " +
                                (dir / "q" / "dataset").string() + " --bootstrap 200");

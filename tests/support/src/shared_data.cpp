@@ -17,12 +17,15 @@ bool running_in_ci() {
   return ci && std::string_view(ci) == "true";
 }
 
+std::filesystem::path binary_dir() {
+  const char* bin = std::getenv("BML_BINARY_DIR");
+  return bin && *bin ? std::filesystem::path(bin) : std::filesystem::path(BML_TEST_BINARY_DIR);
+}
+
 std::filesystem::path scratch_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const char* bin = std::getenv("BML_BINARY_DIR");
   std::filesystem::path dir =
-      std::filesystem::path(bin ? bin : std::filesystem::temp_directory_path().string()) / "test-scratch" /
-      (std::string(info->test_suite_name()) + "." + info->name());
+      binary_dir() / "test-scratch" / (std::string(info->test_suite_name()) + "." + info->name());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -20,6 +20,8 @@ Rgb label_color(int label);
 class Canvas {
  public:
   Canvas(int width, int height, Rgb background = {255, 255, 255});
+  // Reads a PNG (any colour type, alpha composited over white); InputError naming the file otherwise.
+  static Canvas read_png(const std::filesystem::path& path);
   ~Canvas();
   Canvas(Canvas&&) noexcept;
   Canvas& operator=(Canvas&&) noexcept;

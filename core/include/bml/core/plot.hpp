@@ -1,7 +1,9 @@
 #pragma once
 // Simple line plots (axes, ticks, legend) rendered onto a Canvas.
 #include <bml/core/image.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bml {
@@ -9,12 +11,16 @@ namespace bml {
 struct Series {
   std::string name;
   std::vector<double> x, y;
+  // Line colour; label_color(index + 1) when unset.
+  std::optional<Rgb> color = std::nullopt;
 };
 
 struct LinePlot {
   std::string title, x_label, y_label;
   std::vector<Series> series;
   bool log_x = false, log_y = false;
+  // Y bounds used instead of the data's (then padded as usual), e.g. shared by several panels.
+  std::optional<std::pair<double, double>> y_range = std::nullopt;
 };
 
 // Draws the plot into the rectangle (x, y, w, h) of the canvas.

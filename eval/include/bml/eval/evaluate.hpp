@@ -24,9 +24,11 @@ struct DatasetEvaluation {
   std::vector<std::pair<double, double>> occlusion_mpjpe_mm;  // (bin upper edge, MPJPE), bins of 0.1
   long frames = 0;
 };
+// The mean pose comes from the train split of `mean_pose_data` (default: data_dir itself).
 DatasetEvaluation evaluate_dataset(const std::filesystem::path& pred_dir,
                                    const std::filesystem::path& data_dir, const std::string& split,
-                                   const MetricOptions& options);
+                                   const MetricOptions& options,
+                                   const std::filesystem::path& mean_pose_data = {});
 std::string dataset_evaluation_json(const DatasetEvaluation& e, const MetricOptions& options);
 std::string dataset_evaluation_text(const DatasetEvaluation& e, const MetricOptions& options);
 

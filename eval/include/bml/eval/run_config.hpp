@@ -73,11 +73,42 @@ struct EvaluateSpec {
   }
 };
 
+// The closed-loop robustness sweep: deterministic test scenarios at each occlusion level x
+// frame-drop rate, never used in training, scored for every model.
+struct SweepSpec {
+  std::vector<double> occlusion_levels = {0.0, 0.2, 0.4, 0.6, 0.8};
+  std::vector<double> drop_rates = {0.0, 0.25, 0.5};
+  int sequences = 2;
+  int frames = 32;
+  uint64_t seed = 0;
+  int clutter = 0;
+  std::vector<std::string> viewer = {"0.4/0.25"};
+  int viewer_points = 3000;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("occlusion_levels", occlusion_levels,
+            cfg::doc("target external occlusion ratios (the controller's walls)").range(0, 0.9));
+    v.field("drop_rates", drop_rates, cfg::doc("probability that a frame is dropped").range(0, 0.95));
+    v.field("sequences", sequences, cfg::doc("test sequences per (level, rate) cell").range(1, 10000));
+    v.field("frames", frames, cfg::doc("frames per test sequence").range(16, 100000));
+    v.field("seed", seed,
+            cfg::doc("seed of the test scenarios; 0 = generate.dataset.seed + 1000003, which no training set "
+                     "of this config uses"));
+    v.field("clutter", clutter,
+            cfg::doc("random boxes in the test scenes (0: occlusion only from the controlled wall)").range(0, 1000));
+    v.field("viewer", viewer, cfg::doc("cells shown in the report's 3D viewer, as \"level/rate\" (first sequence)"));
+    v.field("viewer_points", viewer_points, cfg::doc("most points per viewer frame").range(100, 100000));
+  }
+};
+
 struct RunConfig {
   RunSection run;
   sim::GeneratorConfig generate;
   capture::TrainConfig train;
+  std::vector<std::string> baselines;
   EvaluateSpec evaluate;
+  SweepSpec sweep;
   MotionSpec motion;
   StudySpec representation_study;
 
@@ -86,7 +117,11 @@ struct RunConfig {
     v.section("run", run, "the job: name, seed, output, stages");
     v.section("generate", generate, "the synthetic dataset of the generate stage (as bmlicap generate)");
     v.section("train", train, "the BMLiCap model and its training (as bmlicap train)");
+    v.field("baselines", baselines,
+            cfg::doc("architectures trained beside it by the train stage, same data and schedule "
+                     "(lidarcap, livehps), into train_<name>/"));
     v.section("evaluate", evaluate, "closed-loop scoring of the predictions on the generated dataset");
+    v.section("sweep", sweep, "the occlusion x frame-drop sweep over every trained model");
     v.section("motion", motion, "motion input of the motion stages");
     v.section("representation_study", representation_study, "the representation compression study");
   }

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <bml/sim/generator.hpp>
+#include <bml/testsupport/shared_data.hpp>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -33,10 +34,7 @@ inline sim::GeneratorConfig small_scenario(uint64_t seed, int sequences, int fra
 // Generates `config` into a directory unique to this process (parallel test processes never
 // share one) under the build's scratch root, and returns it.
 inline std::filesystem::path generated_dataset(const sim::GeneratorConfig& config, const std::string& tag) {
-  const char* bin = std::getenv("BML_BINARY_DIR");
-  const std::filesystem::path dir =
-      std::filesystem::path(bin ? bin : std::filesystem::temp_directory_path().string()) / "test-scratch" /
-      (tag + "_" + std::to_string(::getpid()));
+  const std::filesystem::path dir = binary_dir() / "test-scratch" / (tag + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   sim::GenerateOptions o;
   o.out = dir;

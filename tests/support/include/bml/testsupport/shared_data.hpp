@@ -15,6 +15,8 @@ std::filesystem::path shared_data_root();
 bool running_in_ci();
 // A scratch directory unique to the running test, removed and recreated.
 std::filesystem::path scratch_dir();
+// The build tree the tests belong to ($BML_BINARY_DIR, else the one CMake configured).
+std::filesystem::path binary_dir();
 
 }  // namespace bml::test
 

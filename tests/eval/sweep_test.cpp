@@ -1,0 +1,140 @@
+#include "bml/eval/sweep.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bml/capture_torch/trainer.hpp>
+#include <bml/core/files.hpp>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "bml/core/error.hpp"
+#include "bml/testsupport/generated_dataset.hpp"
+#include "bml/testsupport/shared_data.hpp"
+
+namespace bml::eval {
+namespace {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+// A small run: 3 training sequences, a tiny BMLiCap and a LiveHPS baseline trained one epoch,
+// and a 2 x 2 sweep of one 20-frame sequence per cell.
+struct SmallRun {
+  RunConfig config;
+  fs::path data, scratch;
+  std::vector<SweepModel> models;
+};
+
+const SmallRun& small_run() {
+  static const SmallRun run = [] {
+    SmallRun r;
+    r.config.generate = test::small_scenario(91, 3, 20, "os1-32");
+    r.config.generate.sensor.columns = 512;
+    r.config.generate.dataset.val_fraction = 0.34;
+    r.data = test::generated_dataset(r.config.generate, "sweep_training");
+    r.scratch = r.data.parent_path() / (r.data.filename().string() + "_runs");
+    fs::remove_all(r.scratch);
+    capture::TrainConfig& t = r.config.train;
+    t.window = 16;
+    t.stride = 4;
+    t.points = 64;
+    t.epochs = 1;
+    t.batch = 2;
+    r.config.sweep.occlusion_levels = {0.0, 0.4};
+    r.config.sweep.drop_rates = {0.0, 0.5};
+    r.config.sweep.sequences = 1;
+    r.config.sweep.frames = 20;
+    r.config.sweep.viewer = {"0.4/0.5"};
+    r.config.sweep.viewer_points = 500;
+    for (const char* arch : {"bmlicap", "livehps"}) {
+      capture::TrainConfig c = t;
+      c.architecture = arch;
+      capture_torch::TrainRun tr;
+      tr.data = r.data;
+      tr.out = r.scratch / arch;
+      tr.quiet = true;
+      capture_torch::train(c, tr);
+      r.models.push_back({arch, tr.out / "best.pt"});
+    }
+    return r;
+  }();
+  return run;
+}
+
+const json& sweep_results() {
+  static const json results = [] {
+    const SmallRun& r = small_run();
+    SweepRun run;
+    run.out = r.scratch / "sweep";
+    run.models = r.models;
+    run.training_data = r.data;
+    const SweepSummary s = run_sweep(r.config, run);
+    EXPECT_EQ(s.cells, 4u);
+    return json::parse(read_file(s.results));
+  }();
+  return results;
+}
+
+TEST(OcclusionSweep, ScoresEveryModelAndTheReferenceInEveryCell) {
+  const json& j = sweep_results();
+  ASSERT_EQ(j.at("rows").size(), 4u * 3u);
+  EXPECT_EQ(j.at("models"), (json{"bmlicap", "livehps", "mean-pose"}));
+  for (const auto& row : j.at("rows")) {
+    EXPECT_EQ(row.at("frames").get<long>(), 20);
+    const double mpjpe = row.at("metrics").at("mpjpe_mm").get<double>();
+    EXPECT_GT(mpjpe, 1.0) << row.dump();
+    EXPECT_LT(mpjpe, 2000.0) << row.dump();
+    EXPECT_TRUE(row.at("metrics").contains("pck_0.5"));
+  }
+}
+
+TEST(OcclusionSweep, TestScenariosReachTheirOcclusionAndDropLevels) {
+  for (const auto& row : sweep_results().at("rows")) {
+    const double level = row.at("occlusion_target"), rate = row.at("drop_rate");
+    const double occ = row.at("occlusion_measured"), drop = row.at("drop_measured");
+    // The controller's tolerance is 0.05 on the sequence mean; no clutter at level 0.
+    if (level == 0.0) {
+      EXPECT_LT(occ, 0.05) << row.dump();
+    } else {
+      EXPECT_NEAR(occ, level, 0.05) << row.dump();
+    }
+    // 20 independent drops at 0.5: outside [0.15, 0.85] has probability < 0.3 %.
+    if (rate == 0.0) {
+      EXPECT_EQ(drop, 0.0);
+    } else {
+      EXPECT_NEAR(drop, rate, 0.35) << row.dump();
+    }
+  }
+}
+
+TEST(OcclusionSweep, ViewerFileHoldsPointsAndEverySkeleton) {
+  const json& j = sweep_results();
+  ASSERT_EQ(j.at("viewer").size(), 1u);
+  const fs::path file = small_run().scratch / "sweep" / j["viewer"][0].at("file").get<std::string>();
+  const json v = json::parse(read_file(file));
+  ASSERT_EQ(v.at("frames").size(), 20u);
+  size_t human = 0, dropped = 0;
+  for (const auto& f : v.at("frames")) {
+    EXPECT_EQ(f.at("gt").size(), 72u);
+    EXPECT_EQ(f.at("points").size(), 3 * f.at("labels").size());
+    EXPECT_LE(f.at("labels").size(), 500u);
+    EXPECT_EQ(f.at("pred").at("bmlicap").size(), 72u);
+    EXPECT_EQ(f.at("pred").at("livehps").size(), 72u);
+    dropped += f.at("dropped").get<bool>();
+    for (const auto& l : f.at("labels")) human += l.get<int>() == 1;
+  }
+  EXPECT_GT(human, 50u);
+  EXPECT_GT(dropped, 0u);
+}
+
+TEST(OcclusionSweep, MissingCheckpointIsAnInputError) {
+  const SmallRun& r = small_run();
+  SweepRun run;
+  run.out = r.scratch / "missing";
+  run.models = {{"ghost", r.scratch / "nowhere.pt"}};
+  run.training_data = r.data;
+  EXPECT_THROW(run_sweep(r.config, run), InputError);
+  EXPECT_FALSE(fs::exists(run.out / "results.json"));
+}
+
+}  // namespace
+}  // namespace bml::eval
