@@ -195,6 +195,17 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
       for (double v : flat(a, "occlusion", f)) occlusion.push_back(v);
       for (double v : flat(a, "dropped", f)) dropped.push_back(v);
     }
+    // One row per model, then the mean-pose reference (the same for every model's evaluation).
+    const auto row = [&](const std::string& model, const MetricReport& m, long frames) {
+      results["rows"].push_back({{"model", model},
+                                 {"occlusion_target", cell.level},
+                                 {"occlusion_measured", mean_of(occlusion)},
+                                 {"drop_rate", cell.rate},
+                                 {"drop_measured", mean_of(dropped)},
+                                 {"sequences", c.sweep.sequences},
+                                 {"frames", frames},
+                                 {"metrics", metrics_row(m, metrics)}});
+    };
     DatasetEvaluation reference;
     for (const auto& m : run.models) {
       capture_torch::InferRun ir;
@@ -204,25 +215,10 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
       ir.split = "all";
       ir.threads = run.threads;
       capture_torch::infer(ir);
-      const DatasetEvaluation e = evaluate_dataset(ir.out, go.out, "all", metrics, run.training_data);
-      reference = e;
-      results["rows"].push_back({{"model", m.name},
-                                 {"occlusion_target", cell.level},
-                                 {"occlusion_measured", mean_of(occlusion)},
-                                 {"drop_rate", cell.rate},
-                                 {"drop_measured", mean_of(dropped)},
-                                 {"sequences", c.sweep.sequences},
-                                 {"frames", e.frames},
-                                 {"metrics", metrics_row(e.all, metrics)}});
+      reference = evaluate_dataset(ir.out, go.out, "all", metrics, run.training_data);
+      row(m.name, reference.all, reference.frames);
     }
-    results["rows"].push_back({{"model", "mean-pose"},
-                               {"occlusion_target", cell.level},
-                               {"occlusion_measured", mean_of(occlusion)},
-                               {"drop_rate", cell.rate},
-                               {"drop_measured", mean_of(dropped)},
-                               {"sequences", c.sweep.sequences},
-                               {"frames", reference.frames},
-                               {"metrics", metrics_row(reference.mean_pose, metrics)}});
+    row("mean-pose", reference.mean_pose, reference.frames);
     // The viewer's sequences.
     for (const auto& v : c.sweep.viewer) {
       double level = 0, rate = 0;
