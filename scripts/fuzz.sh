@@ -25,8 +25,10 @@ for t in "${targets[@]}"; do
   mkdir -p "$work"
   cp -n "$root/tests/fuzz/corpus/$t/"* "$work/" 2>/dev/null || true
   echo "fuzz $t: ${seconds}s"
+  log="$build/fuzz_$t.log"
+  status=0
   "$build/tests/fuzz/fuzz_$t" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=65536 -artifact_prefix="$build/artifacts/$t-" -print_final_stats=1 2>&1 |
-    grep -E "^(stat::|#[0-9]+ +DONE|==[0-9]+==ERROR|SUMMARY)" || true
-  [ "${PIPESTATUS[0]}" -eq 0 ] || { echo "fuzz $t: FAILED (see $build/artifacts)"; exit 1; }
+    -max_len=65536 -artifact_prefix="$build/artifacts/$t-" -print_final_stats=1 >"$log" 2>&1 || status=$?
+  grep -E "^(stat::|#[0-9]+ +DONE|==[0-9]+== ?ERROR|SUMMARY|terminate|  what)" "$log" || true
+  [ "$status" -eq 0 ] || { echo "fuzz $t: FAILED with status $status (log $log, reproducer in $build/artifacts)"; exit 1; }
 done

@@ -39,6 +39,9 @@ Manifest Manifest::read(const fs::path& dir) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(file.string() + ": byte " + std::to_string(e.byte) + ": malformed JSON");
+  } catch (const json::exception& e) {
+    // A number beyond double range ("1e999") is out_of_range, not a parse error.
+    throw InputError(file.string() + ": malformed JSON: " + e.what());
   }
   Manifest m;
   try {

@@ -181,6 +181,9 @@ json parse_json(const fs::path& file, const std::string& text) {
     if (near.find("NaN") != std::string::npos || near.find("Infinity") != std::string::npos)
       what += " (NaN and Infinity are not JSON; write null)";
     throw InputError(where, "malformed JSON: " + what);
+  } catch (const json::exception& e) {
+    // A number beyond double range ("1e999") is out_of_range, not a parse error.
+    throw InputError(file.string() + ": malformed JSON: " + e.what());
   }
 }
 

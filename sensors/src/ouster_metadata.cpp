@@ -137,6 +137,9 @@ SensorModel load_ouster_metadata(const std::filesystem::path& file) {
     root = json::parse(text);
   } catch (const json::parse_error& e) {
     detail::fail(file, "byte " + std::to_string(e.byte), "invalid JSON");
+  } catch (const json::exception& e) {
+    // A number beyond double range ("1e999") is out_of_range, not a parse error.
+    detail::fail(file, "a number", std::string("invalid JSON: ") + e.what());
   }
   if (!root.is_object()) rd.fail("top level", "expected a JSON object");
 

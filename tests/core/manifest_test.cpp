@@ -45,4 +45,6 @@ TEST(Manifest, MalformedManifestIsAnInputError) {
                          R"({"format_version": 1, "files": [{"path": "../x", "sha256": "", "bytes": 0}]})");
   EXPECT_THROW(bml::Manifest::read(dir), bml::InputError);
   EXPECT_THROW(bml::Manifest::read(dir / "nowhere"), bml::InputError);
+  bml::write_file_atomic(dir / "manifest.json", R"({"format_version": 1e999})");
+  EXPECT_THROW(bml::Manifest::read(dir), bml::InputError);
 }

@@ -340,6 +340,11 @@ TEST(Report, RejectsNaNWhereANumberIsRequired) {
     EXPECT_NE(what.find("(NaN and Infinity are not JSON; write null)"), std::string::npos) << what;
   }
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // A number beyond double range is nlohmann's out_of_range, not a parse error.
+  text.replace(text.find("NaN"), 3, "1e999");
+  rt::write_text(dir / "sweep" / "results.json", text);
+  EXPECT_THROW(bml::eval::write_report(dir / "sweep", dir / "out"), bml::InputError);
+  EXPECT_FALSE(fs::exists(dir / "out"));
 
   // null (how NaN is written) is n/a in a metric, but not where the layout needs a number.
   json results = rt::results_json();

@@ -162,6 +162,9 @@ TEST(OusterMetadata, BrokenJsonAndWrongTypesAreRefused) {
   expect_one_line_naming(load_error(dir / "array.json"), dir / "array.json");
   write(dir / "deep.json", std::string(100000, '['));
   expect_one_line_naming(load_error(dir / "deep.json"), dir / "deep.json");
+  // A number beyond double range is nlohmann's out_of_range, found by fuzzing.
+  write(dir / "overflow.json", "{\"beam_altitude_angles\": [1e999]}");
+  expect_one_line_naming(load_error(dir / "overflow.json"), dir / "overflow.json");
   EXPECT_NE(load_error(dir / "missing.json").find("no such file"), std::string::npos);
 }
 
