@@ -19,6 +19,9 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 
+# Any sanitizer report ends the run as a finding (UBSan would otherwise print and go on).
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+export ASAN_OPTIONS="abort_on_error=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 mkdir -p "$build/artifacts"
 for t in "${targets[@]}"; do
   work="$build/corpus/$t"
@@ -29,6 +32,6 @@ for t in "${targets[@]}"; do
   status=0
   "$build/tests/fuzz/fuzz_$t" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -artifact_prefix="$build/artifacts/$t-" -print_final_stats=1 >"$log" 2>&1 || status=$?
-  grep -E "^(stat::|#[0-9]+ +DONE|==[0-9]+== ?ERROR|SUMMARY|terminate|  what)" "$log" || true
+  grep -E "^(stat::|#[0-9]+ +DONE|==[0-9]+== ?ERROR|SUMMARY|terminate|  what)|runtime error" "$log" || true
   [ "$status" -eq 0 ] || { echo "fuzz $t: FAILED with status $status (log $log, reproducer in $build/artifacts)"; exit 1; }
 done

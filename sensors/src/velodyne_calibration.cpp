@@ -100,9 +100,10 @@ SensorModel load_velodyne_calibration(const std::filesystem::path& file) {
     const YAML::Node l = lasers[i];
     if (!l.IsMap()) rd.fail(l, "laser " + std::to_string(i) + " must be a map");
     const double id_d = rd.number(l, "laser_id", true, 0);
-    const int id = static_cast<int>(id_d);
-    if (id_d != id || id < 0 || id >= n)
+    // Range first: casting a double beyond int is undefined (found by fuzzing).
+    if (!(id_d >= 0 && id_d < n) || id_d != std::floor(id_d))
       rd.fail(l["laser_id"], "laser_id must be an integer in 0.." + std::to_string(n - 1));
+    const int id = static_cast<int>(id_d);
     if (!seen.insert(id).second) rd.fail(l["laser_id"], "duplicate laser_id " + std::to_string(id));
     const double vert = rd.number(l, "vert_correction", true, 0);
     const double rot = rd.number(l, "rot_correction", true, 0);

@@ -207,6 +207,9 @@ TEST(VelodyneCalibration, BadFilesAreRefusedWithTheirLine) {
   const std::string deg = load_error(dir / "deg.yaml");
   EXPECT_NE(deg.find("deg.yaml:2:"), std::string::npos) << deg;
   EXPECT_NE(deg.find("degrees given?"), std::string::npos) << deg;
+  // A laser_id beyond int range is refused before any cast (found by fuzzing).
+  write(dir / "huge.yaml", "lasers:\n  - {laser_id: 1e30, rot_correction: 0.0, vert_correction: 0.1}\n");
+  EXPECT_NE(load_error(dir / "huge.yaml").find("laser_id must be an integer"), std::string::npos);
   write(dir / "dup.yaml", "lasers:\n" + laser + laser);
   EXPECT_NE(load_error(dir / "dup.yaml").find("laser_id"), std::string::npos);
   write(dir / "syntax.yaml", "lasers: [ {laser_id: 0\n");
