@@ -7,6 +7,7 @@
 #include <bml/capture_torch/trainer.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
+#include <bml/core/hash.hpp>
 #include <bml/core/npy.hpp>
 #include <bml/core/progress.hpp>
 #include <bml/dataset/pcd_io.hpp>
@@ -177,16 +178,38 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
                {"viewer", json::array()}};
   for (const auto& m : run.models) results["models"].push_back(m.name);
   results["models"].push_back("mean-pose");
+  // What a cell's rows depend on besides its own scenario: the models' weights, the reference's
+  // training set, the metrics and the viewer selection.
+  json inputs{{"metrics", cfg::to_yaml(cfg::write(metrics))},
+              {"viewer", c.sweep.viewer},
+              {"viewer_points", c.sweep.viewer_points},
+              {"models", json::array()}};
+  for (const auto& m : run.models) inputs["models"].push_back({m.name, sha256_file(m.checkpoint)});
+  const fs::path training_manifest = run.training_data / "manifest.json";
+  inputs["training_data"] = fs::exists(training_manifest) ? sha256_file(training_manifest) : run.training_data.string();
   Progress progress("sweep", cells.size(), "cells");
   for (size_t k = 0; k < cells.size(); ++k) {
     const Cell& cell = cells[k];
     progress.status(cell.name);
-    // The test set of the cell (kept across resumes), then every model on it.
     sim::GeneratorConfig g = cell_config(c, cell, k);
     sim::GenerateOptions go;
     go.out = run.out / "data" / cell.name;
     go.resume = true;
     go.resolved_config_yaml = cfg::to_yaml(cfg::write(g));
+    // A cell finished by an earlier (killed) run of the same inputs is taken as it is.
+    const fs::path cell_file = run.out / "cells" / (cell.name + ".json");
+    const std::string key = sha256_hex(go.resolved_config_yaml + inputs.dump());
+    if (fs::exists(cell_file)) {
+      const json done = json::parse(read_file(cell_file), nullptr, false);
+      if (!done.is_discarded() && done.value("key", "") == key) {
+        for (const auto& r : done["rows"]) results["rows"].push_back(r);
+        for (const auto& v : done["viewer"]) results["viewer"].push_back(v);
+        progress.advance();
+        continue;
+      }
+    }
+    json rows = json::array(), viewer = json::array();
+    // The test set of the cell (kept across resumes), then every model on it.
     sim::generate(g, go);
     std::vector<double> occlusion, dropped;
     for (int q = 0; q < c.sweep.sequences; ++q) {
@@ -197,14 +220,14 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
     }
     // One row per model, then the mean-pose reference (the same for every model's evaluation).
     const auto row = [&](const std::string& model, const MetricReport& m, long frames) {
-      results["rows"].push_back({{"model", model},
-                                 {"occlusion_target", cell.level},
-                                 {"occlusion_measured", mean_of(occlusion)},
-                                 {"drop_rate", cell.rate},
-                                 {"drop_measured", mean_of(dropped)},
-                                 {"sequences", c.sweep.sequences},
-                                 {"frames", frames},
-                                 {"metrics", metrics_row(m, metrics)}});
+      rows.push_back({{"model", model},
+                      {"occlusion_target", cell.level},
+                      {"occlusion_measured", mean_of(occlusion)},
+                      {"drop_rate", cell.rate},
+                      {"drop_measured", mean_of(dropped)},
+                      {"sequences", c.sweep.sequences},
+                      {"frames", frames},
+                      {"metrics", metrics_row(m, metrics)}});
     };
     DatasetEvaluation reference;
     for (const auto& m : run.models) {
@@ -231,9 +254,13 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
       write_file_atomic(run.out / file, viewer_file(go.out, seq, run.models, run.out / "pred", cell.name,
                                                     c.sweep.viewer_points, metrics.fps)
                                             .dump());
-      results["viewer"].push_back({{"title", fmt::format("occlusion {:g}, drop {:g}, {}", level, rate, seq)},
-                                   {"file", file.string()}});
+      viewer.push_back({{"title", fmt::format("occlusion {:g}, drop {:g}, {}", level, rate, seq)},
+                        {"file", file.string()}});
     }
+    fs::create_directories(cell_file.parent_path());
+    write_file_atomic(cell_file, json{{"key", key}, {"rows", rows}, {"viewer", viewer}}.dump(1));
+    for (const auto& r : rows) results["rows"].push_back(r);
+    for (const auto& v : viewer) results["viewer"].push_back(v);
     progress.advance();
   }
   progress.finish();

@@ -8,3 +8,5 @@ bml_add_test(report_cli_test.cpp LIBS bml::eval bml::core nlohmann_json::nlohman
 add_dependencies(eval_report_cli_test bmlicap)
 target_compile_definitions(eval_report_cli_test PRIVATE BML_BMLICAP="$<TARGET_FILE:bmlicap>")
 bml_add_test(sweep_test.cpp LIBS bml::eval bml::capture_torch bml::sim bml::core nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
+add_dependencies(eval_sweep_test bmlicap)
+target_compile_definitions(eval_sweep_test PRIVATE BML_BMLICAP="$<TARGET_FILE:bmlicap>")

@@ -4,9 +4,17 @@
 
 #include <bml/capture_torch/trainer.hpp>
 #include <bml/core/files.hpp>
-#include <cmath>
-#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "bml/core/config.hpp"
 #include "bml/core/error.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
@@ -124,6 +132,78 @@ TEST(OcclusionSweep, ViewerFileHoldsPointsAndEverySkeleton) {
   }
   EXPECT_GT(human, 50u);
   EXPECT_GT(dropped, 0u);
+}
+
+// `bmlicap sweep --model ...` as a child process, with the small run's config and models.
+std::vector<std::string> sweep_command(const fs::path& out, bool resume) {
+  const SmallRun& r = small_run();
+  const fs::path config = r.scratch / "sweep_config.yaml";
+  RunConfig c = r.config;
+  if (!fs::exists(config)) write_file_atomic(config, cfg::to_yaml(cfg::write(c)));
+  std::vector<std::string> args{BML_BMLICAP, "--threads", "2", "--log-level", "warn", "sweep", "--config",
+                                config.string(), "--out", out.string(), "--train-data", r.data.string()};
+  for (const auto& m : r.models) args.insert(args.end(), {"--model", m.name + "=" + m.checkpoint.string()});
+  if (resume) args.push_back("--resume");
+  return args;
+}
+
+pid_t spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t child = fork();
+  if (child == 0) {
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return child;
+}
+
+int wait_for(pid_t child) {
+  int status = 0;
+  waitpid(child, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(OcclusionSweep, KilledSweepResumesToTheSameResults) {
+  const SmallRun& r = small_run();
+  const fs::path whole = r.scratch / "cli_whole", killed = r.scratch / "cli_killed";
+  fs::remove_all(whole);
+  fs::remove_all(killed);
+  ASSERT_EQ(wait_for(spawn(sweep_command(whole, false))), 0);
+  // SIGKILL as soon as the first cell is scored.
+  const pid_t child = spawn(sweep_command(killed, false));
+  const fs::path first = killed / "cells" / (sweep_cell_name(0.0, 0.0) + ".json");
+  for (int i = 0; i < 60000 && !fs::exists(first); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(child, SIGKILL);
+  EXPECT_EQ(wait_for(child), -1);
+  ASSERT_TRUE(fs::exists(first));
+  EXPECT_FALSE(fs::exists(killed / "results.json"));
+  const auto scored = fs::last_write_time(first);
+  ASSERT_EQ(wait_for(spawn(sweep_command(killed, true))), 0);
+  // The finished cell is kept, the rest is scored again, and the results are the same bytes.
+  EXPECT_EQ(fs::last_write_time(first), scored);
+  EXPECT_EQ(read_file(killed / "results.json"), read_file(whole / "results.json"));
+  for (const auto& cell : {sweep_cell_name(0.4, 0.5), sweep_cell_name(0.0, 0.5)})
+    EXPECT_EQ(read_file(killed / "cells" / (cell + ".json")), read_file(whole / "cells" / (cell + ".json")));
+}
+
+TEST(OcclusionSweep, ChangedModelInvalidatesTheFinishedCells) {
+  const SmallRun& r = small_run();
+  const fs::path out = r.scratch / "changed";
+  fs::remove_all(out);
+  SweepRun run;
+  run.out = out;
+  run.models = {r.models[0]};
+  run.training_data = r.data;
+  run_sweep(r.config, run);
+  const json one = json::parse(read_file(out / "results.json"));
+  // The other model's weights under the same name: no cell may be reused.
+  run.models = {{r.models[0].name, r.models[1].checkpoint}};
+  run_sweep(r.config, run);
+  const json other = json::parse(read_file(out / "results.json"));
+  ASSERT_EQ(one.at("rows").size(), other.at("rows").size());
+  EXPECT_NE(one.at("rows")[0].at("metrics"), other.at("rows")[0].at("metrics"));
 }
 
 TEST(OcclusionSweep, MissingCheckpointIsAnInputError) {

@@ -6,6 +6,8 @@
 //   data/<cell>/          the test sets (resumable)
 //   pred/<model>/<cell>/  each model's predictions
 //   viewer/<cell>_<sequence>.json  points, GT and predicted skeletons for the report's viewer
+//   cells/<cell>.json     the rows of each finished cell, keyed by a hash of its inputs (a resumed
+//                         sweep keeps the cells whose key matches)
 //   results.json          every row (model x cell), the input of `bmlicap report`
 #include <bml/eval/run_config.hpp>
 #include <filesystem>
