@@ -1,5 +1,5 @@
 # core: infrastructure only (errors, configs, RNG streams, logging and progress,
-# atomic files, hashing, images, npy/npz, benchmarks). No domain code.
+# atomic files, resource limits, hashing, images, npy/npz, benchmarks). No domain code.
 bml_add_module(core
   SOURCES
     src/error.cpp
@@ -8,6 +8,7 @@ bml_add_module(core
     src/log.cpp
     src/progress.cpp
     src/files.cpp
+    src/limits.cpp
     src/hash.cpp
     src/image.cpp
     src/plot.cpp

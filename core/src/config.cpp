@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include "bml/core/limits.hpp"
+
 namespace bml::cfg {
 namespace fs = std::filesystem;
 
@@ -90,6 +92,7 @@ std::string read_text(const fs::path& file, const Location& from) {
     if (from.file.empty()) throw InputError(what);
     throw InputError(from, what);
   }
+  check_file_size(file, uint64_t{64} << 20);
   std::ifstream in(file, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "bml/core/error.hpp"
+#include "bml/core/limits.hpp"
 
 namespace bml {
 namespace fs = std::filesystem;
@@ -64,9 +65,7 @@ std::string read_file(const fs::path& path, uint64_t max_bytes) {
   if (!fs::is_regular_file(path, ec)) throw InputError(path.string() + ": file not found");
   const uint64_t size = fs::file_size(path, ec);
   if (ec) throw InputError(path.string() + ": cannot read size: " + ec.message());
-  if (size > max_bytes)
-    throw InputError(path.string() + ": file is " + std::to_string(size) + " bytes, over the limit of " +
-                     std::to_string(max_bytes));
+  check_file_size(path, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open file");
   std::string data(size, '\0');

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "bml/core/error.hpp"
+#include "bml/core/limits.hpp"
 #include "bml/core/files.hpp"
 
 namespace bml::npy {
@@ -444,6 +445,7 @@ Array load_npy(const std::filesystem::path& path) {
 Archive load_npz(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file + ": no such file");
+  check_file_size(path);
   int err = 0;
   std::unique_ptr<zip_t, ZipCloser> zip(zip_open(file.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &err));
   if (!zip) {

@@ -11,6 +11,7 @@
 
 #include "bml/core/bench.hpp"
 #include "bml/core/error.hpp"
+#include "bml/core/limits.hpp"
 #include "bml/core/log.hpp"
 #include "command.hpp"
 
@@ -86,9 +87,19 @@ int main(int argc, char** argv) {
   app.add_option("--threads", bml::cli::g_threads, "Worker threads for every parallel stage")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
+  uint64_t max_file_mb = bml::ProcessLimits{}.max_file_bytes >> 20, max_memory_mb = 0;
+  app.add_option("--max-file-mb", max_file_mb, "Largest input file any reader accepts (MiB)")
+      ->check(CLI::Range(uint64_t{1}, uint64_t{1} << 30))
+      ->capture_default_str();
+  app.add_option("--max-memory-mb", max_memory_mb,
+                 "Resident memory cap (MiB) checked between frames, batches and cells; 0 = 90 % of physical memory")
+      ->check(CLI::Range(uint64_t{0}, uint64_t{1} << 30))
+      ->capture_default_str();
   std::unique_ptr<tbb::global_control> threads;
   app.parse_complete_callback([&] {
     bml::log::setup(level);
+    const uint64_t memory = max_memory_mb ? max_memory_mb << 20 : bml::physical_memory_bytes() / 10 * 9;
+    bml::set_process_limits({max_file_mb << 20, memory});
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(bml::cli::g_threads));
   });
@@ -102,6 +113,9 @@ int main(int argc, char** argv) {
   } catch (const bml::InputError& e) {
     std::fprintf(stderr, "bmlicap: error: %s\n", e.what());
     return bml::kExitInput;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "bmlicap: failed: out of memory (lower --threads, workers or batch, or set --max-memory-mb)\n");
+    return bml::kExitRuntime;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bmlicap: failed: %s\n", e.what());
     return bml::kExitRuntime;

@@ -8,6 +8,7 @@
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
 #include <bml/core/hash.hpp>
+#include <bml/core/limits.hpp>
 #include <bml/core/npy.hpp>
 #include <bml/core/progress.hpp>
 #include <bml/dataset/pcd_io.hpp>
@@ -191,6 +192,7 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
   for (size_t k = 0; k < cells.size(); ++k) {
     const Cell& cell = cells[k];
     progress.status(cell.name);
+    check_memory(run.out.string() + ": sweep cell " + cell.name);
     sim::GeneratorConfig g = cell_config(c, cell, k);
     sim::GenerateOptions go;
     go.out = run.out / "data" / cell.name;

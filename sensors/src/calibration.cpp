@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "bml/core/limits.hpp"
 #include "calibration_util.hpp"
 
 namespace bml::sensors {
@@ -15,9 +16,7 @@ std::string read_text(const std::filesystem::path& file, size_t max_bytes) {
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw InputError(file.string() + ": no such file");
   }
-  if (std::filesystem::file_size(file, ec) > max_bytes) {
-    throw InputError(file.string() + ": file too large for a calibration");
-  }
+  check_file_size(file, max_bytes);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": cannot read");
   std::ostringstream ss;

@@ -10,6 +10,7 @@
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
 #include <bml/core/hash.hpp>
+#include <bml/core/limits.hpp>
 #include <bml/core/manifest.hpp>
 #include <bml/core/npy.hpp>
 #include <bml/core/progress.hpp>
@@ -34,7 +35,18 @@ std::string sequence_name(uint64_t index) {
 
 void validate_generator_config(const GeneratorConfig& c) {
   scenes::validate(c.scene);
-  (void)sensors::resolve_sensor(c.sensor);
+  const sensors::SensorModel model = sensors::resolve_sensor(c.sensor);
+  const auto& noise = c.sensor.noise;
+  const int64_t sub_rays = noise.enabled && noise.footprint ? 1 + 6 * noise.footprint_rings : 1;
+  const int64_t rays = static_cast<int64_t>(model.beams.size()) * model.pattern.columns * sub_rays;
+  if (rays > c.limits.max_rays_per_frame)
+    throw InputError(fmt::format("limits.max_rays_per_frame: the sensor casts {} rays per frame ({} beams x {} "
+                                 "columns x {} sub-rays), over the cap of {}",
+                                 rays, model.beams.size(), model.pattern.columns, sub_rays,
+                                 c.limits.max_rays_per_frame));
+  if (c.dataset.frames > c.limits.max_frames)
+    throw InputError(fmt::format("dataset.frames: {} frames per sequence, over limits.max_frames {}", c.dataset.frames,
+                                 c.limits.max_frames));
   (void)sensors::sensor_mount(c.sensor);
   (void)bodies::load_body(c.scene.subject.body);
   for (const auto& a : c.scene.subject.actions) (void)bodies::parse_action(a);
@@ -230,6 +242,10 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     tm_.world += world_s;
     const OcclusionSample occ = meter.measure(*world, sensor_pose, static_cast<uint64_t>(f), t0);
     lap.to(tm_.occlusion);
+    if (static_cast<int64_t>(cloud.size()) > c.limits.max_points_per_frame)
+      throw ResourceError(fmt::format("{}: frame {} holds {} points, over limits.max_points_per_frame {}",
+                                      dir.string(), f, cloud.size(), c.limits.max_points_per_frame));
+    check_memory(fmt::format("{}: frame {}", dir.string(), f));
     // A dropped frame keeps its slot and its ground truth, with no points.
     if (dropped[static_cast<size_t>(f)]) cloud = dataset::PointCloud{};
 

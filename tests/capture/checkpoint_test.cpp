@@ -4,9 +4,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "bml/capture_torch/stgcn.hpp"
 #include "bml/core/error.hpp"
+#include "bml/core/files.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace bml::capture_torch {
@@ -90,6 +92,23 @@ TEST(Checkpoint, MismatchesAndBadFilesAreInputErrors) {
   torch::nn::Linear head(64, 6);
   EXPECT_THROW(load_checkpoint(dir / "a.ckpt", *head), InputError);
   EXPECT_NO_THROW(load_checkpoint(dir / "a.ckpt", *head, nullptr, /*strict=*/false));
+  // A diverged model's NaN weights, and a truncated file, are refused by name.
+  {
+    torch::NoGradGuard no_grad;
+    a->parameters()[0].view(-1).select(0, 0).fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  save_checkpoint(dir / "nan.ckpt", *a, nullptr, {});
+  StgcnIk fresh = make_model();
+  try {
+    load_checkpoint(dir / "nan.ckpt", *fresh);
+    FAIL() << "NaN weights loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nan.ckpt: parameter '"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("holds NaN or infinite values"), std::string::npos) << e.what();
+  }
+  const std::string bytes = read_file(dir / "a.ckpt");
+  write_file_atomic(dir / "cut.ckpt", bytes.substr(0, bytes.size() * 2 / 3));
+  EXPECT_THROW(load_checkpoint(dir / "cut.ckpt", *fresh), InputError);
 }
 
 }  // namespace

@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "bml/core/files.hpp"
+#include "bml/core/npy.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace fs = std::filesystem;
@@ -95,6 +98,93 @@ TEST(Cli, OverrideErrorsAreLocatedOnTheCommandLine) {
   EXPECT_NE(r.output.find("--set motion.clips=lots: motion.clips: expected an integer"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+const char* kSmallScan =
+    "dataset:\n  sequences: 1\n  frames: 2\n  slices: 4\nsensor:\n  model: os1-32\n  columns: 256\n";
+
+TEST(Cli, MemoryCapStopsGenerationWithExit1AndNoDataset) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "scan.yaml", kSmallScan);
+  const Result r = bmlicap("--max-memory-mb 1 generate --config " + cfg.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("seq_000000: frame 0: resident memory "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("over the cap of 1.0 MiB (--max-memory-mb)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, RayCapRefusesTheSensorBeforeAnythingIsWritten) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "scan.yaml", kSmallScan);
+  const Result r = bmlicap("generate --config " + cfg.string() + " --set limits.max_rays_per_frame=1000 --out " +
+                           (dir / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("limits.max_rays_per_frame: the sensor casts 8192 rays per frame (32 beams x 256 columns x "
+                          "1 sub-rays), over the cap of 1000"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  const Result frames = bmlicap("generate --config " + cfg.string() + " --set limits.max_frames=1 --out " +
+                                (dir / "out").string());
+  EXPECT_EQ(frames.code, 2) << frames.output;
+  EXPECT_NE(frames.output.find("dataset.frames: 2 frames per sequence, over limits.max_frames 1"), std::string::npos)
+      << frames.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, FileCapRefusesALargeInputWithExit2) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "big.yaml", std::string(kGood) + "# " + std::string(1200000, 'x') + "\n");
+  EXPECT_EQ(bmlicap("inspect config " + cfg.string()).code, 0);
+  const Result r = bmlicap("--max-file-mb 1 inspect config " + cfg.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("big.yaml: file is 1.1 MiB, over the file size cap of 1.0 MiB (--max-file-mb)"),
+            std::string::npos)
+      << r.output;
+}
+
+// A corpus of malformed inputs made here, one per reader the CLI reaches: each is refused with
+// exit 2 and one line naming the file and the fault, and the command writes nothing.
+TEST(Cli, MalformedInputsExit2WithOneLineNamingTheFileAndNoOutput) {
+  const auto dir = bml::test::scratch_dir();
+  const auto joints = [](double poison) {
+    std::vector<double> v(2 * 24 * 3, 0.1);
+    v[40] = poison;
+    return bml::npy::Archive{{"joints", bml::npy::Array::from_double({2, 24, 3}, v)}};
+  };
+  bml::npy::save_npz(dir / "gt.npz", joints(0.2));
+  bml::npy::save_npz(dir / "nan.npz", joints(std::nan("")));
+  const std::string npz = bml::read_file(dir / "gt.npz");
+  bml::write_file_atomic(dir / "truncated.npz", npz.substr(0, npz.size() / 2));
+  bml::write_file_atomic(dir / "garbage.pt", "PK\x03\x04 not a checkpoint");
+  const std::string bvh =
+      "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation "
+      "Xrotation\n  End Site\n  {\n    OFFSET 0 -5 0\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n";
+  bml::write_file_atomic(dir / "truncated.bvh", bvh + "0 0 0 0 0 0\n0 0 0\n");
+  bml::write_file_atomic(dir / "nan.bvh", bvh + "0 0 0 0 0 0\n0 nan 0 0 0 0\n");
+  bml::write_file_atomic(dir / "truncated.json", "{\"sensor_info\": {\"prod_line\": \"OS-1-64\", ");
+  bml::write_file_atomic(dir / "nan.csv", "Laser id,Elevation,Azimuth\n1,nan,0.0\n");
+  const fs::path out = dir / "out";
+  const std::pair<std::string, std::string> cases[] = {
+      {"evaluate --pred " + (dir / "nan.npz").string() + " --gt " + (dir / "gt.npz").string() + " --json " +
+           (out / "m.json").string(),
+       "nan.npz"},
+      {"evaluate --pred " + (dir / "truncated.npz").string() + " --gt " + (dir / "gt.npz").string(), "truncated.npz"},
+      {"infer --data " + dir.string() + " --checkpoint " + (dir / "garbage.pt").string() + " --out " + out.string(),
+       "garbage.pt"},
+      {"inspect motion " + (dir / "truncated.bvh").string() + " -o " + out.string(), "truncated.bvh"},
+      {"inspect motion " + (dir / "nan.bvh").string() + " -o " + out.string(), "nan.bvh"},
+      {"inspect sensor " + (dir / "truncated.json").string() + " -o " + (out / "s.png").string(), "truncated.json"},
+      {"inspect sensor " + (dir / "nan.csv").string() + " -o " + (out / "s.png").string(), "nan.csv"},
+  };
+  for (const auto& [args, file] : cases) {
+    const Result r = bmlicap(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.rfind("bmlicap: error: ", 0), 0u) << r.output;
+    EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
 }
 
 TEST(Cli, RunWritesResolvedConfigAndVerifiableManifest) {

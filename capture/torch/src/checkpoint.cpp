@@ -21,6 +21,7 @@ c10::Dict<std::string, torch::Tensor> to_dict(const torch::OrderedDict<std::stri
 // Copies `stored` into the module's tensors of one kind ("parameter" or "buffer").
 void restore(const std::string& file, const char* kind, const c10::IValue& stored,
              const torch::OrderedDict<std::string, torch::Tensor>& named, bool strict) {
+  if (!stored.isGenericDict()) throw InputError(file + ": the " + kind + "s are not a dictionary");
   const auto dict = stored.toGenericDict();
   std::set<std::string> used;
   torch::NoGradGuard no_grad;
@@ -30,8 +31,11 @@ void restore(const std::string& file, const char* kind, const c10::IValue& store
       if (strict) throw InputError(file + ": missing " + kind + " '" + item.key() + "'");
       continue;
     }
+    if (!it->value().isTensor()) throw InputError(file + ": " + kind + " '" + item.key() + "' is not a tensor");
     const auto value = it->value().toTensor();
     auto target = item.value();
+    if (value.is_floating_point() && !torch::isfinite(value).all().item<bool>())
+      throw InputError(file + ": " + kind + " '" + item.key() + "' holds NaN or infinite values");
     if (!value.sizes().equals(target.sizes())) {
       throw InputError(file + ": " + kind + " '" + item.key() + "' has shape " + c10::str(value.sizes()) +
                        ", the module has " + c10::str(target.sizes()));
@@ -63,9 +67,9 @@ CheckpointMeta read_meta(const std::string& file, torch::serialize::InputArchive
   if (!in.try_read("format", format) || !format.isInt() || format.toInt() != kFormat) {
     throw InputError(file + ": not a bmlicap checkpoint of format " + std::to_string(kFormat));
   }
-  in.read("meta_json", json);
-  in.read("meta_step", step);
-  in.read("meta_epoch", epoch);
+  if (!in.try_read("meta_json", json) || !in.try_read("meta_step", step) || !in.try_read("meta_epoch", epoch) ||
+      !json.isString() || !step.isInt() || !epoch.isInt())
+    throw InputError(file + ": checkpoint metadata missing or of the wrong type");
   return {json.toStringRef(), step.toInt(), epoch.toInt()};
 }
 
@@ -94,18 +98,22 @@ CheckpointMeta load_checkpoint(const std::filesystem::path& path, torch::nn::Mod
                                torch::optim::Optimizer* optimizer, bool strict) {
   const std::string file = path.string();
   auto in = open(path);
-  CheckpointMeta meta = read_meta(file, in);
-  c10::IValue params, buffers;
-  in.read("parameters", params);
-  in.read("buffers", buffers);
-  restore(file, "parameter", params, module.named_parameters(true), strict);
-  restore(file, "buffer", buffers, module.named_buffers(true), strict);
-  if (optimizer) {
-    torch::serialize::InputArchive state;
-    if (!in.try_read("optimizer", state)) throw InputError(file + ": holds no optimizer state");
-    optimizer->load(state);
+  try {
+    CheckpointMeta meta = read_meta(file, in);
+    c10::IValue params, buffers;
+    if (!in.try_read("parameters", params) || !in.try_read("buffers", buffers))
+      throw InputError(file + ": holds no parameters or buffers");
+    restore(file, "parameter", params, module.named_parameters(true), strict);
+    restore(file, "buffer", buffers, module.named_buffers(true), strict);
+    if (optimizer) {
+      torch::serialize::InputArchive state;
+      if (!in.try_read("optimizer", state)) throw InputError(file + ": holds no optimizer state");
+      optimizer->load(state);
+    }
+    return meta;
+  } catch (const c10::Error& e) {
+    throw InputError(file + ": malformed checkpoint (" + e.what_without_backtrace() + ")");
   }
-  return meta;
 }
 
 CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path) {

@@ -8,6 +8,7 @@
 #include <bml/bodies_torch/torch_body.hpp>
 #include <bml/core/config.hpp>
 #include <bml/core/error.hpp>
+#include <bml/core/limits.hpp>
 #include <bml/core/npy.hpp>
 #include <chrono>
 #include <cmath>
@@ -61,6 +62,7 @@ InferSummary infer(const InferRun& run) {
     torch::Tensor joints = torch::zeros({frames, 24, 3}), rot = torch::zeros({frames, 24, 3, 3});
     const int batch = std::max(1, c.batch);
     for (size_t w0 = 0; w0 < windows.size(); w0 += static_cast<size_t>(batch)) {
+      check_memory(run.out.string() + ": inference");
       std::vector<size_t> idx;
       for (size_t i = w0; i < std::min(windows.size(), w0 + static_cast<size_t>(batch)); ++i)
         idx.push_back(i);

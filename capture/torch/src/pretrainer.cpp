@@ -7,6 +7,7 @@
 #include <bml/capture/point_sampling.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
+#include <bml/core/limits.hpp>
 #include <bml/core/npy.hpp>
 #include <bml/core/progress.hpp>
 #include <bml/core/rng.hpp>
@@ -112,6 +113,7 @@ PretrainSummary pretrain(const capture::TrainConfig& c, const PretrainRun& run) 
                                             static_cast<uint64_t>(steps), "batches");
     double mean_loss = 0;
     for (int64_t s = 0; s < steps; ++s) {
+      check_memory(run.out.string() + ": pre-training epoch " + std::to_string(epoch + 1));
       const torch::Tensor idx = order.slice(0, s * batch, std::min(n, (s + 1) * batch));
       const PretrainOutput out = net->forward(tr.points.index_select(0, idx));
       const torch::Tensor seg =

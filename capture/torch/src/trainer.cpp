@@ -11,6 +11,7 @@
 #include <bml/capture/window_cache.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
+#include <bml/core/limits.hpp>
 #include <bml/core/npy.hpp>
 #include <bml/core/progress.hpp>
 #include <chrono>
@@ -244,6 +245,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     EpochRecord rec;
     rec.epoch = epoch + 1;
     for (size_t k = 0; k < mine; ++k) {
+      check_memory(run.out.string() + ": training epoch " + std::to_string(epoch + 1));
       const BatchTensors t = tensors(train_cache.batch(
           batches[k * static_cast<size_t>(run.world_size) + static_cast<size_t>(run.rank)]));
       const double lr = learning_rate(c, step, total_steps);

@@ -7,7 +7,10 @@
 #include <ImfOutputFile.h>
 #include <unistd.h>
 
+#include <cmath>
+
 #include "bml/core/error.hpp"
+#include "bml/core/limits.hpp"
 
 namespace bml::dataset {
 namespace fs = std::filesystem;
@@ -48,6 +51,7 @@ void write_range_exr(const fs::path& path, const RangeImageRecord& im) {
 RangeImageRecord read_range_exr(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path.string() + ": file not found");
+  check_file_size(path);
   try {
     Imf::InputFile file(path.c_str());
     const auto dw = file.header().dataWindow();
@@ -72,6 +76,14 @@ RangeImageRecord read_range_exr(const fs::path& path) {
     }
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y, dw.max.y);
+    // Ranges are >= 0 (0 = no return), labels small non-negative integers, nothing NaN.
+    for (size_t i = 0; i < n; ++i) {
+      const float r = im.range[i], v = im.intensity[i], l = im.label[i];
+      if (!std::isfinite(r) || r < 0 || !std::isfinite(v) || !(l >= 0 && l <= 65535 && l == std::floor(l)))
+        throw InputError(path.string() + ": pixel (row " + std::to_string(i / static_cast<size_t>(im.cols)) +
+                         ", column " + std::to_string(i % static_cast<size_t>(im.cols)) +
+                         "): range, intensity or label is NaN, infinite or out of range");
+    }
     return im;
   } catch (const InputError&) {
     throw;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bml/core/error.hpp"
+#include "bml/core/limits.hpp"
 
 namespace bml::dataset {
 namespace {
@@ -33,6 +34,7 @@ uint64_t number(const std::string& file, int line, const std::string& key, const
 
 void check_pcd_file(const std::filesystem::path& path) {
   const std::string file = path.string();
+  check_file_size(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(file + ": cannot open file");
   std::error_code ec;

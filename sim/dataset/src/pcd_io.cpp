@@ -5,6 +5,7 @@
 #include <pcl/io/pcd_io.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "bml/core/error.hpp"
@@ -181,6 +182,15 @@ PointCloud read_pcd(const fs::path& path) {
   const pcl::PCLPointField *fi = field("intensity"), *fr = field("ring"), *ft = field("t"),
                            *fl = field("label"), *fp = field("part"), *fn = field("instance");
 
+  // An integer field's value, refused unless integral and within [lo, hi].
+  const auto integer = [&](const pcl::PCLPointField& f, size_t i, double lo, double hi) {
+    const double v = get(c, f, i);
+    if (!(v >= lo && v <= hi && v == std::floor(v)))
+      throw InputError(path.string() + ": point " + std::to_string(i) + ": " + f.name + " " + std::to_string(v) +
+                       " is not an integer in [" + std::to_string(static_cast<long>(lo)) + ", " +
+                       std::to_string(static_cast<long>(hi)) + "]");
+    return v;
+  };
   PointCloud out;
   out.resize(n);
   for (size_t i = 0; i < n; ++i) {
@@ -188,11 +198,11 @@ PointCloud read_pcd(const fs::path& path) {
     out.y[i] = static_cast<float>(get(c, *fy, i));
     out.z[i] = static_cast<float>(get(c, *fz, i));
     out.intensity[i] = fi ? static_cast<float>(get(c, *fi, i)) : 0.0f;
-    out.ring[i] = fr ? static_cast<uint16_t>(get(c, *fr, i)) : 0;
+    out.ring[i] = fr ? static_cast<uint16_t>(integer(*fr, i, 0, 65535)) : 0;
     out.t[i] = ft ? static_cast<float>(get(c, *ft, i)) : 0.0f;
-    out.label[i] = fl ? static_cast<uint8_t>(get(c, *fl, i)) : 0;
-    out.part[i] = fp ? static_cast<int16_t>(get(c, *fp, i)) : int16_t{-1};
-    out.instance[i] = fn ? static_cast<int32_t>(get(c, *fn, i)) : 0;
+    out.label[i] = fl ? static_cast<uint8_t>(integer(*fl, i, 0, 255)) : 0;
+    out.part[i] = fp ? static_cast<int16_t>(integer(*fp, i, -32768, 32767)) : int16_t{-1};
+    out.instance[i] = fn ? static_cast<int32_t>(integer(*fn, i, -2147483648.0, 2147483647.0)) : 0;
   }
   out.validate(path.string());
   return out;

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "bml/core/error.hpp"
+#include "bml/core/files.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 TEST(ExrIo, RangeImageRoundTrips) {
@@ -31,4 +33,24 @@ TEST(ExrIo, MalformedFilesAreInputErrors) {
   EXPECT_THROW(bml::dataset::read_range_exr(dir / "none.exr"), bml::InputError);
   std::ofstream(dir / "bad.exr") << "v/1\x01garbage";
   EXPECT_THROW(bml::dataset::read_range_exr(dir / "bad.exr"), bml::InputError);
+  // A well-formed file holding a NaN range, and one cut short.
+  bml::dataset::RangeImageRecord im;
+  im.rows = 4;
+  im.cols = 8;
+  im.range.assign(32, 2.0f);
+  im.intensity.assign(32, 1.0f);
+  im.label.assign(32, 1.0f);
+  im.range[13] = std::nanf("");
+  bml::dataset::write_range_exr(dir / "nan.exr", im);
+  try {
+    bml::dataset::read_range_exr(dir / "nan.exr");
+    FAIL() << "NaN range read";
+  } catch (const bml::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nan.exr: pixel (row 1, column 5)"), std::string::npos) << e.what();
+  }
+  im.range[13] = 2.0f;
+  bml::dataset::write_range_exr(dir / "good.exr", im);
+  const std::string bytes = bml::read_file(dir / "good.exr");
+  bml::write_file_atomic(dir / "cut.exr", bytes.substr(0, bytes.size() - 40));
+  EXPECT_THROW(bml::dataset::read_range_exr(dir / "cut.exr"), bml::InputError);
 }

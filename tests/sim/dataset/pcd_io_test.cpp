@@ -95,6 +95,9 @@ TEST(PcdIo, StrictHeaderRefusesBrokenFiles) {
        "binary_compressed\n\x10\x00\x00\x00x\x00\x00\x00ab"},
       {"nodata", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\n"},
       {"mode", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA zip\n"},
+      {"nan", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nPOINTS 2\nDATA ascii\n1 nan 3\n4 5 6\n"},
+      {"label", "FIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 300\n"},
+      {"ring", "FIELDS x y z ring\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 2.5\n"},
   };
   for (const auto& [name, text] : broken) {
     std::ofstream(dir / (name + ".pcd"), std::ios::binary) << text;

@@ -29,6 +29,12 @@ class RuntimeError : public std::runtime_error {
   explicit RuntimeError(const std::string& what) : std::runtime_error(what) {}
 };
 
+// A resource cap was reached (memory, rays, points): the run stops cleanly. Exit code 1.
+class ResourceError : public RuntimeError {
+ public:
+  explicit ResourceError(const std::string& what) : RuntimeError(what) {}
+};
+
 // Exit codes of the bmlicap binary.
 enum ExitCode : int { kExitOk = 0, kExitRuntime = 1, kExitInput = 2 };
 

@@ -13,8 +13,9 @@ namespace bml {
 // permission denied ...); the temp file is removed on failure.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
-// Reads a whole file; InputError if it is missing, unreadable or larger than max_bytes.
-std::string read_file(const std::filesystem::path& path, uint64_t max_bytes = uint64_t{1} << 32);
+// Reads a whole file; InputError if it is missing, unreadable, or larger than max_bytes or the
+// process's file size cap (limits.hpp).
+std::string read_file(const std::filesystem::path& path, uint64_t max_bytes = UINT64_MAX);
 
 // A stream to a temp file that becomes `path` only on commit().
 class AtomicFile {

@@ -19,7 +19,7 @@ struct DatasetSection {
   void visit(V& v) {
     v.field("seed", seed, cfg::doc("master seed; sequence i is a pure function of (config, seed, i)"));
     v.field("sequences", sequences, cfg::doc("number of sequences").range(1, 10000000));
-    v.field("frames", frames, cfg::doc("frames per sequence").range(1, 100000));
+    v.field("frames", frames, cfg::doc("frames per sequence (at most limits.max_frames)").range(1, 100000000));
     v.field("slices", slices,
             cfg::doc("rolling-shutter time slices per sweep (0 = one per column)").range(0, 100000));
     v.field("val_fraction", val_fraction,
@@ -42,11 +42,27 @@ struct OutputSpec {
   }
 };
 
+// Caps checked before anything is written (rays, frames) and per frame (points).
+struct LimitsSection {
+  int64_t max_rays_per_frame = 20'000'000;
+  int64_t max_points_per_frame = 5'000'000;
+  int max_frames = 100'000;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("max_rays_per_frame", max_rays_per_frame,
+            cfg::doc("most rays one frame may cast (beams x columns x footprint sub-rays)").above(0));
+    v.field("max_points_per_frame", max_points_per_frame, cfg::doc("most points one frame may hold").above(0));
+    v.field("max_frames", max_frames, cfg::doc("most frames per sequence").above(0));
+  }
+};
+
 struct GeneratorConfig {
   DatasetSection dataset;
   sensors::SensorSpec sensor;
   scenes::SceneSpec scene;
   OutputSpec output;
+  LimitsSection limits;
 
   template <class V>
   void visit(V& v) {
@@ -54,6 +70,7 @@ struct GeneratorConfig {
     v.section("sensor", sensor, "the LiDAR");
     v.section("scene", scene, "ground, occluders, subject, randomisation");
     v.section("output", output, "files written per sequence");
+    v.section("limits", limits, "resource caps of a generation run");
   }
 };
 
