@@ -74,6 +74,10 @@ void run(const Options& o, bml::bench::Report& report) {
     low = std::min(low, s.rss);
   }
   if (warm == 0) warm = low = peak = bml::resident_bytes();
+  // The resident size at half time: a leak keeps growing over the second half, a warm pool does not.
+  uint64_t mid = warm;
+  for (const auto& s : samples)
+    if (s.seconds <= 0.5 * seconds) mid = s.rss;
   const double mib = 1 << 20;
   report.add("soak: frames generated", static_cast<double>(summary.frames), "frames",
              std::to_string(o.sequences) + " x " + std::to_string(o.frames) + ", OS1-32x512, " +
@@ -83,6 +87,7 @@ void run(const Options& o, bml::bench::Report& report) {
   report.add("soak: RSS lowest after warm-up", low / mib, "MiB");
   report.add("soak: RSS peak after warm-up", peak / mib, "MiB");
   report.add("soak: RSS at the end", samples.empty() ? 0.0 : samples.back().rss / mib, "MiB");
+  report.add("soak: RSS at half time", mid / mib, "MiB");
   report.compare("soak: RSS growth (peak / after warm-up)", static_cast<double>(peak) / static_cast<double>(warm),
                  "flat", 1.0, "x", false, "goal <= 1.10");
 }
