@@ -20,6 +20,7 @@ bml_add_module(eval
     src/report_tables.cpp
     src/report_plots.cpp
     src/report_html.cpp
+    src/regression.cpp
   PUBLIC_DEPS
     bml::core
     bml::capture

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 
+#include "bml/capture_torch/bmlicap_model.hpp"
 #include "bml/capture_torch/stgcn.hpp"
 #include "bml/core/error.hpp"
 #include "bml/core/files.hpp"
@@ -106,6 +107,11 @@ TEST(Checkpoint, MismatchesAndBadFilesAreInputErrors) {
     EXPECT_NE(std::string(e.what()).find("nan.ckpt: parameter '"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("holds NaN or infinite values"), std::string::npos) << e.what();
   }
+  // The BMLiCap model's attention mask buffer holds -inf by design and loads.
+  BmlicapModel model(BmlicapConfig::tiny());
+  save_checkpoint(dir / "mask.ckpt", *model, nullptr, {});
+  BmlicapModel back(BmlicapConfig::tiny());
+  EXPECT_NO_THROW(load_checkpoint(dir / "mask.ckpt", *back));
   const std::string bytes = read_file(dir / "a.ckpt");
   write_file_atomic(dir / "cut.ckpt", bytes.substr(0, bytes.size() * 2 / 3));
   EXPECT_THROW(load_checkpoint(dir / "cut.ckpt", *fresh), InputError);

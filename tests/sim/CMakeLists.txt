@@ -8,7 +8,7 @@ bml_add_test(occlusion_meter_test.cpp LIBS bml::sim LABELS integration TIMEOUT 6
 # then read one sequence with numpy alone.
 # Debian's interpreter, where python3-numpy is installed (a PATH python3 may be another one).
 find_program(BML_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(BML_PYTHON3)
+if(BML_PYTHON3 AND TARGET bmlicap)
   add_test(NAME sim.python_reads_dataset
            COMMAND sh -c "rm -rf \"$1\" && \"$2\" generate --config \"$3\" --out \"$1\" && \"$4\" \"$5\" \"$1/seq_000000\""
                    sh ${PROJECT_BINARY_DIR}/test-scratch/python_dataset $<TARGET_FILE:bmlicap>

@@ -34,8 +34,12 @@ void restore(const std::string& file, const char* kind, const c10::IValue& store
     if (!it->value().isTensor()) throw InputError(file + ": " + kind + " '" + item.key() + "' is not a tensor");
     const auto value = it->value().toTensor();
     auto target = item.value();
-    if (value.is_floating_point() && !torch::isfinite(value).all().item<bool>())
-      throw InputError(file + ": " + kind + " '" + item.key() + "' holds NaN or infinite values");
+    // Weights must be finite; buffers may hold -inf on purpose (attention masks), never NaN.
+    const bool weights = std::string(kind) == "parameter";
+    if (value.is_floating_point() &&
+        (weights ? !torch::isfinite(value).all().item<bool>() : torch::isnan(value).any().item<bool>()))
+      throw InputError(file + ": " + kind + " '" + item.key() + "' holds " +
+                       (weights ? "NaN or infinite values" : "NaN values"));
     if (!value.sizes().equals(target.sizes())) {
       throw InputError(file + ": " + kind + " '" + item.key() + "' has shape " + c10::str(value.sizes()) +
                        ", the module has " + c10::str(target.sizes()));
