@@ -1,5 +1,5 @@
-# Test support: shared-data lookup and scratch directories.
-add_library(bml_testsupport STATIC support/src/shared_data.cpp)
+# Test support: shared-data lookup, scratch directories and child processes.
+add_library(bml_testsupport STATIC support/src/shared_data.cpp support/src/process.cpp)
 add_library(bml::testsupport ALIAS bml_testsupport)
 target_include_directories(bml_testsupport PUBLIC support/include)
 target_link_libraries(bml_testsupport PUBLIC GTest::gtest)

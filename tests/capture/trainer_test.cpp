@@ -22,6 +22,7 @@
 #include "bml/core/npy.hpp"
 #include "bml/sim/generator.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
+#include "bml/testsupport/process.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace bml::capture_torch {
@@ -114,33 +115,20 @@ TEST(Trainer, KilledTrainingResumesToTheSameParameters) {
   const fs::path exe = test::binary_dir() / "bin" / "bmlicap";
   if (!fs::exists(exe)) GTEST_SKIP() << "bmlicap not built: " << exe;
   const fs::path scratch = test::scratch_dir();
-  const auto spawn = [&](const fs::path& out, bool resume) {
+  const auto start = [&](const fs::path& out, bool resume) {
     std::vector<std::string> args{exe.string(), "--threads", "1", "--log-level", "warn", "train", "--data",
                                   dataset_dir().string(), "--out", out.string(), "--epochs", "3", "--set",
                                   "points=64", "--set", "batch=2", "--set", "stride=8"};
     if (resume) args.push_back("--resume");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t child = fork();
-    if (child == 0) {
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    return child;
+    return test::spawn(args);
   };
-  const auto wait_for = [](pid_t child) {
-    int status = 0;
-    waitpid(child, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  };
-  ASSERT_EQ(wait_for(spawn(scratch / "whole", false)), 0);
-  const pid_t child = spawn(scratch / "killed", false);
+  ASSERT_EQ(test::wait_exit(start(scratch / "whole", false)), 0);
+  const pid_t child = start(scratch / "killed", false);
   for (int i = 0; i < 60000 && !fs::exists(scratch / "killed" / "last.pt"); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   kill(child, SIGKILL);
-  EXPECT_EQ(wait_for(child), -1);
-  ASSERT_EQ(wait_for(spawn(scratch / "killed", true)), 0);
+  EXPECT_EQ(test::wait_exit(child), -1);
+  ASSERT_EQ(test::wait_exit(start(scratch / "killed", true)), 0);
   expect_same_weights(scratch / "whole" / "last.pt", scratch / "killed" / "last.pt");
   expect_same_weights(scratch / "whole" / "best.pt", scratch / "killed" / "best.pt");
 }

@@ -1,10 +1,8 @@
 // The bmlicap binary as a user runs it: exit codes, one-line located errors,
 // no output directory left behind by a bad config, and --help everywhere.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,25 +10,17 @@
 
 #include "bml/core/files.hpp"
 #include "bml/core/npy.hpp"
+#include "bml/testsupport/process.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
+using Result = bml::test::CommandResult;
 
 Result bmlicap(const std::string& args) {
-  const std::string cmd = (bml::test::binary_dir() / "bin" / "bmlicap").string() + " " + args + " 2>&1 </dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return bml::test::run_command((bml::test::binary_dir() / "bin" / "bmlicap").string() + " " + args);
 }
 
 fs::path write(const fs::path& dir, const std::string& name, const std::string& text) {

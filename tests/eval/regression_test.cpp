@@ -4,10 +4,8 @@
 #include "bml/eval/regression.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +14,7 @@
 
 #include "bml/core/error.hpp"
 #include "bml/core/files.hpp"
+#include "bml/testsupport/process.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace fs = std::filesystem;
@@ -24,19 +23,10 @@ using json = nlohmann::json;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
+using Result = bml::test::CommandResult;
 
 Result bmlicap(const std::string& args) {
-  const std::string cmd = std::string(BML_BMLICAP) + " " + args + " 2>&1 </dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return bml::test::run_command(std::string(BML_BMLICAP) + " " + args);
 }
 
 bool has(const std::string& text, const std::string& part) {

@@ -5,8 +5,6 @@
 #include <bml/capture_torch/trainer.hpp>
 #include <bml/core/files.hpp>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -17,6 +15,7 @@
 #include "bml/core/config.hpp"
 #include "bml/core/error.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
+#include "bml/testsupport/process.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace bml::eval {
@@ -147,40 +146,22 @@ std::vector<std::string> sweep_command(const fs::path& out, bool resume) {
   return args;
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t child = fork();
-  if (child == 0) {
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return child;
-}
-
-int wait_for(pid_t child) {
-  int status = 0;
-  waitpid(child, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(OcclusionSweep, KilledSweepResumesToTheSameResults) {
   const SmallRun& r = small_run();
   const fs::path whole = r.scratch / "cli_whole", killed = r.scratch / "cli_killed";
   fs::remove_all(whole);
   fs::remove_all(killed);
-  ASSERT_EQ(wait_for(spawn(sweep_command(whole, false))), 0);
+  ASSERT_EQ(test::wait_exit(test::spawn(sweep_command(whole, false))), 0);
   // SIGKILL as soon as the first cell is scored.
-  const pid_t child = spawn(sweep_command(killed, false));
+  const pid_t child = test::spawn(sweep_command(killed, false));
   const fs::path first = killed / "cells" / (sweep_cell_name(0.0, 0.0) + ".json");
   for (int i = 0; i < 60000 && !fs::exists(first); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   kill(child, SIGKILL);
-  EXPECT_EQ(wait_for(child), -1);
+  EXPECT_EQ(test::wait_exit(child), -1);
   ASSERT_TRUE(fs::exists(first));
   EXPECT_FALSE(fs::exists(killed / "results.json"));
   const auto scored = fs::last_write_time(first);
-  ASSERT_EQ(wait_for(spawn(sweep_command(killed, true))), 0);
+  ASSERT_EQ(test::wait_exit(test::spawn(sweep_command(killed, true))), 0);
   // The finished cell is kept, the rest is scored again, and the results are the same bytes.
   EXPECT_EQ(fs::last_write_time(first), scored);
   EXPECT_EQ(read_file(killed / "results.json"), read_file(whole / "results.json"));
