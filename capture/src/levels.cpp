@@ -41,11 +41,23 @@ std::vector<BezierChain> LevelBuilder::chains(const Trajectory& window, TadStats
   }
   BezierChain fine = fit_natural_chain(window);
   std::vector<BezierChain> out(plans_.size());
-  // Stride 1 is the fine chain itself; it is moved in last, after the coarser levels used it.
+  // The anchors' frames of level l.
+  const auto at_anchors = [&](size_t l) {
+    const auto& anchors = plans_[l].anchors();
+    Trajectory p(static_cast<Eigen::Index>(anchors.size()), window.cols());
+    for (size_t i = 0; i < anchors.size(); ++i) p.row(static_cast<Eigen::Index>(i)) = window.row(anchors[i]);
+    return p;
+  };
+  // Stride 1 is the fine chain itself (but for linear keyframes); it is moved in last, after the
+  // coarser levels used it.
   int fine_level = -1;
   for (size_t l = 0; l < plans_.size(); ++l) {
-    if (schedule_.strides[l] == 1) {
+    if (schedule_.fit == CoarseFit::kLinear) {
+      out[l] = linear_chain(knots_[l], at_anchors(l));
+    } else if (schedule_.strides[l] == 1) {
       fine_level = static_cast<int>(l);
+    } else if (schedule_.fit == CoarseFit::kNatural) {
+      out[l] = fit_natural_chain(knots_[l], at_anchors(l));
     } else {
       out[l] = plans_[l].degrade(fine, stats);
     }
@@ -60,6 +72,23 @@ std::vector<Trajectory> LevelBuilder::targets(const Trajectory& window, TadStats
     out.push_back(pack_level(chain, schedule_.handles_as_offsets));
   }
   return out;
+}
+
+BezierChain linear_chain(const Eigen::VectorXd& knots, const Trajectory& points) {
+  if (knots.size() != points.rows() || knots.size() < 1)
+    throw std::invalid_argument("linear_chain: need one point per knot");
+  BezierChain c{knots, points, points, points};
+  const Eigen::Index n = knots.size();
+  for (Eigen::Index i = 0; i + 1 < n; ++i) {
+    const auto third = (points.row(i + 1) - points.row(i)) / 3.0;
+    c.out_handles.row(i) = points.row(i) + third;
+    c.in_handles.row(i + 1) = points.row(i + 1) - third;
+  }
+  if (n > 1) {
+    c.in_handles.row(0) = points.row(0) - (points.row(1) - points.row(0)) / 3.0;
+    c.out_handles.row(n - 1) = points.row(n - 1) + (points.row(n - 1) - points.row(n - 2)) / 3.0;
+  }
+  return c;
 }
 
 Trajectory pack_level(const BezierChain& chain, bool offsets) {

@@ -1,6 +1,46 @@
 #include "bml/capture/train_config.hpp"
 
+#include <bml/core/error.hpp>
+#include <string>
+
 namespace bml::capture {
+
+void validate(const TrainConfig& c) {
+  const auto& s = c.level_strides;
+  for (size_t l = 0; l < s.size(); ++l)
+    if (l > 0 && s[l] >= s[l - 1])
+      throw InputError("train.level_strides: strides must decrease from the coarsest level to the finest");
+  if (s.empty() || s.back() != 1) throw InputError("train.level_strides: the finest level must have stride 1");
+  if (s.front() >= c.window)
+    throw InputError("train.level_strides: stride " + std::to_string(s.front()) + " is not below the window of " +
+                     std::to_string(c.window) + " frames");
+}
+
+const std::vector<std::string>& ablation_names() {
+  static const std::vector<std::string> names = {"linear", "no_tad", "single_level", "no_block_mask", "no_mma"};
+  return names;
+}
+
+TrainConfig with_ablation(TrainConfig c, const std::string& name) {
+  if (name == "linear") {
+    c.level_fit = "linear";
+  } else if (name == "no_tad") {
+    c.level_fit = "natural";
+  } else if (name == "single_level") {
+    c.level_strides = {1};
+  } else if (name == "no_block_mask") {
+    c.block_mask = false;
+  } else if (name == "no_mma") {
+    c.mma = false;
+  } else {
+    throw InputError("ablation '" + name + "' is not one of linear, no_tad, single_level, no_block_mask, no_mma");
+  }
+  return c;
+}
+
+CoarseFit level_fit(const TrainConfig& c) {
+  return c.level_fit == "natural" ? CoarseFit::kNatural : c.level_fit == "linear" ? CoarseFit::kLinear : CoarseFit::kTad;
+}
 
 WindowOptions window_options(const TrainConfig& c, int stride) {
   WindowOptions o;
@@ -14,6 +54,8 @@ WindowOptions window_options(const TrainConfig& c, int stride) {
   o.centering = c.centering == "gt_pelvis" ? Centering::kGtPelvis : Centering::kPointsCentroid;
   o.levels.frames = c.window;
   o.levels.handles_as_offsets = c.handles_as_offsets;
+  o.levels.strides = c.level_strides;
+  o.levels.fit = level_fit(c);
   o.seed = c.seed;
   return o;
 }

@@ -183,7 +183,8 @@ std::string cache_key_text(const WindowDataset& dataset) {
     << "levels.frames " << o.levels.frames << "\nlevels.strides";
   for (int st : o.levels.strides) s << " " << st;
   const TadOptions& tad = o.levels.tad;
-  s << "\nlevels.handles_as_offsets " << o.levels.handles_as_offsets << "\n"
+  s << "\nlevels.handles_as_offsets " << o.levels.handles_as_offsets << "\nlevels.fit "
+    << static_cast<int>(o.levels.fit) << "\n"
     << "tad " << tad.frame_samples_only << " " << tad.samples_per_frame << " " << exact(tad.ridge) << " "
     << tad.clamp_negative_arms << " " << exact(tad.zero_tangent) << " " << exact(tad.det_tolerance) << "\n";
   return s.str();

@@ -1,6 +1,6 @@
 # The occlusion x frame-drop robustness sweep at training scale:
-# `bmlicap sweep --config configs/sweeps/occlusion.yaml` (generate, pre-train, train BMLiCap tiny
-# and the two baselines, then the sweep and the report; about 1.5 h on 2 cores).
+# `bmlicap sweep --config configs/sweeps/occlusion.yaml` (generate, pre-train, train BMLiCap tiny,
+# the two baselines and the five ablations, then the sweep and the report; several hours on 2 cores).
 # `bmlicap sweep --config configs/sweeps/occlusion.yaml --model mine=ckpt.pt --train-data DIR`
 # sweeps a checkpoint of your own on the same scenarios.
 run:
@@ -45,6 +45,7 @@ train:
   pretrain_epochs: 5
 
 baselines: [lidarcap, livehps]
+ablations: [linear, no_tad, single_level, no_block_mask, no_mma]
 
 # Test scenarios never seen in training: 4 sequences of 64 frames per cell.
 sweep:

@@ -23,6 +23,14 @@ void validate_train(const RunConfig& config) {
     if (b != "lidarcap" && b != "livehps")
       throw InputError("baselines[" + std::to_string(k) + "]: '" + b + "' is not one of lidarcap, livehps");
   }
+  capture::validate(config.train);
+  for (size_t k = 0; k < config.ablations.size(); ++k) {
+    try {
+      capture::validate(capture::with_ablation(config.train, config.ablations[k]));
+    } catch (const InputError& e) {
+      throw InputError("ablations[" + std::to_string(k) + "]: " + e.what());
+    }
+  }
   if (config.train.architecture != "bmlicap")
     throw InputError("train.architecture: the run's main model is bmlicap; list baselines under baselines:");
   if (config.train.window > config.generate.dataset.frames)
@@ -72,6 +80,15 @@ void run_train(StageContext& context) {
     for (const char* f : {"best.pt", "metrics.csv", "metrics.jsonl"})
       context.manifest.add_file(context.out, "train_" + name + "/" + f);
     spdlog::info("train {}: best val MPJPE {:.1f} mm, {} parameters", name, b.best_val_mpjpe_mm, b.parameters);
+  }
+  // Each ablation of the main model, into train_ablation_<name>/.
+  for (const std::string& name : context.config.ablations) {
+    run.out = context.out / ("train_ablation_" + name);
+    const auto b = capture_torch::train(capture::with_ablation(config, name), run);
+    for (const char* f : {"best.pt", "metrics.csv", "metrics.jsonl"})
+      context.manifest.add_file(context.out, "train_ablation_" + name + "/" + f);
+    spdlog::info("train ablation {}: best val MPJPE {:.1f} mm, {} parameters", name, b.best_val_mpjpe_mm,
+                 b.parameters);
   }
 }
 

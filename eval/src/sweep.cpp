@@ -159,6 +159,8 @@ std::string sweep_cell_name(double level, double rate) {
 std::vector<SweepModel> trained_models(const RunConfig& config, const fs::path& run_out) {
   std::vector<SweepModel> models{{"bmlicap-" + config.train.model, run_out / "train" / "best.pt"}};
   for (const auto& b : config.baselines) models.push_back({b, run_out / ("train_" + b) / "best.pt"});
+  for (const auto& a : config.ablations)
+    models.push_back({"bmlicap-" + config.train.model + "-" + a, run_out / ("train_ablation_" + a) / "best.pt"});
   return models;
 }
 

@@ -3,6 +3,7 @@
 #include <bml/bodies/frames.hpp>
 #include <bml/bodies/shape_space.hpp>
 #include <bml/core/rng.hpp>
+#include <bml/scenes/mesh_asset.hpp>
 #include <cmath>
 
 namespace bml::scenes {
@@ -53,14 +54,20 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
   // Explicit occluders, then random clutter kept off the subject's area.
   for (size_t i = 0; i < scene.occluders.size(); ++i) {
     const auto& o = scene.occluders[i];
-    Box b;
+    Occluder b;
     b.name = o.kind + "_" + std::to_string(i);
     b.size = Eigen::Vector3d(o.size_m[0], o.size_m[1], o.size_m[2]);
-    b.world_from_box =
+    if (o.kind == "mesh") {
+      b.mesh = load_mesh_asset({o.mesh_file.resolved, o.scale, o.up_axis});
+      Eigen::AlignedBox3f box;
+      for (size_t k = 0; k < b.mesh->vertex_count(); ++k) box.extend(Eigen::Vector3f::Map(&b.mesh->vertices[3 * k]));
+      b.size = box.sizes().cast<double>();
+    }
+    b.world_from_base =
         yaw_at(Eigen::Vector3d(o.position_m[0], o.position_m[1], o.position_m[2]), o.yaw_deg * kDeg);
     b.reflectivity = o.reflectivity;
     b.dynamic = o.dynamic;
-    l.boxes.push_back(b);
+    l.occluders.push_back(b);
   }
   Stream clutter = rng.child("clutter");
   const double keep_out = kSubjectArea + scene.clutter.keep_out_m;
@@ -75,20 +82,20 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
     const bool dynamic = clutter.uniform() < scene.clutter.dynamic_fraction;
     const double reflectivity = clutter.uniform(0.1, 0.8);
     if ((p - start).head<2>().norm() < keep_out + size.head<2>().norm() / 2) continue;
-    Box b;
+    Occluder b;
     b.name = "clutter_" + std::to_string(i);
     b.size = size;
     // Dynamic boxes start in the air and fall under MuJoCo physics.
-    b.world_from_box = yaw_at(p + Eigen::Vector3d(0, 0, dynamic ? 0.5 + size.z() : 0.0), yaw);
+    b.world_from_base = yaw_at(p + Eigen::Vector3d(0, 0, dynamic ? 0.5 + size.z() : 0.0), yaw);
     b.reflectivity = reflectivity;
     b.dynamic = dynamic;
-    l.boxes.push_back(b);
+    l.occluders.push_back(b);
     ++i;
   }
   return l;
 }
 
-Box occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m) {
+Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m) {
   const Eigen::Vector3d sensor = layout.world_from_sensor.translation();
   const Eigen::Vector3d subject = layout.world_from_body.translation();
   Eigen::Vector3d dir = subject - sensor;
@@ -100,12 +107,12 @@ Box occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m)
   const double width = 2.0 * kSubjectArea + 2.0;
   Eigen::Vector3d centre = subject - along * dir;
   centre.z() = 0;
-  Box b;
+  Occluder b;
   b.name = "occlusion_wall";
   b.controlled = true;
   b.reflectivity = 0.35;
   b.size = Eigen::Vector3d(0.2, width, std::max(height_m, 0.01));
-  b.world_from_box = yaw_at(centre, std::atan2(dir.y(), dir.x()));
+  b.world_from_base = yaw_at(centre, std::atan2(dir.y(), dir.x()));
   return b;
 }
 

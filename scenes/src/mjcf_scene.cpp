@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <set>
+
 namespace bml::scenes {
 namespace {
 
@@ -10,26 +13,76 @@ std::string quat(const Eigen::Isometry3d& t) {
   return fmt::format("{:.9g} {:.9g} {:.9g} {:.9g}", q.w(), q.x(), q.y(), q.z());
 }
 
+// The mesh's vertices extreme along `directions` directions spread over the sphere: their convex
+// hull (what MuJoCo collides a mesh geom with) approaches the mesh's, and stays small and bounded.
+std::vector<Eigen::Vector3f> support_points(const sensors::TriangleMesh& m, int directions) {
+  std::set<size_t> chosen;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < directions; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / directions, r = std::sqrt(1.0 - z * z);
+    const Eigen::Vector3f d(static_cast<float>(r * std::cos(golden * i)), static_cast<float>(r * std::sin(golden * i)),
+                            static_cast<float>(z));
+    size_t best = 0;
+    float top = -INFINITY;
+    for (size_t k = 0; k < m.vertex_count(); ++k) {
+      const float s = d.dot(Eigen::Vector3f::Map(&m.vertices[3 * k]));
+      if (s > top) top = s, best = k;
+    }
+    chosen.insert(best);
+  }
+  std::vector<Eigen::Vector3f> out;
+  for (size_t k : chosen) out.emplace_back(Eigen::Vector3f::Map(&m.vertices[3 * k]));
+  return out;
+}
+
+// MuJoCo's geom of a mesh occluder, in its base frame: the support points' hull, or a box around a
+// flat mesh (a hull needs volume).
+std::string mesh_geom(const Occluder& o, const std::string& asset) {
+  constexpr double kThin = 0.01;
+  if (o.size.minCoeff() < kThin) {
+    Eigen::AlignedBox3f box;
+    for (size_t k = 0; k < o.mesh->vertex_count(); ++k) box.extend(Eigen::Vector3f::Map(&o.mesh->vertices[3 * k]));
+    const Eigen::Vector3d c = box.center().cast<double>();
+    const Eigen::Vector3d h = (o.size / 2).cwiseMax(kThin / 2);
+    return fmt::format("type=\"box\" size=\"{:.9g} {:.9g} {:.9g}\" pos=\"{:.9g} {:.9g} {:.9g}\"", h.x(), h.y(), h.z(),
+                       c.x(), c.y(), c.z());
+  }
+  return fmt::format("type=\"mesh\" mesh=\"{}\"", asset);
+}
+
 }  // namespace
 
 std::string scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
-  std::string xml = fmt::format(
-      "<mujoco model=\"bml_scene\">\n  <option timestep=\"{:.6g}\" gravity=\"0 0 -9.81\"/>\n  <worldbody>\n"
-      "    <geom name=\"ground\" type=\"plane\" size=\"200 200 0.1\"/>\n",
-      o.timestep_s);
-  // Static boxes are world geoms; dynamic ones free bodies (MuJoCo box size is half extents, centred).
-  for (const auto& b : layout.boxes) {
-    const Eigen::Vector3d c = b.world_from_box * Eigen::Vector3d(0, 0, b.size.z() / 2);
-    const std::string geom = fmt::format("type=\"box\" size=\"{:.9g} {:.9g} {:.9g}\"", b.size.x() / 2,
-                                         b.size.y() / 2, b.size.z() / 2);
+  std::string xml = fmt::format("<mujoco model=\"bml_scene\">\n  <option timestep=\"{:.6g}\" gravity=\"0 0 -9.81\"/>\n",
+                                o.timestep_s);
+  // Mesh occluders' collision hulls as inline mesh assets.
+  std::string assets;
+  for (const auto& b : layout.occluders) {
+    if (!b.mesh || b.size.minCoeff() < 0.01) continue;
+    assets += fmt::format("    <mesh name=\"{}_hull\" vertex=\"", b.name);
+    for (const auto& p : support_points(*b.mesh, o.hull_directions))
+      assets += fmt::format("{:.7g} {:.7g} {:.7g} ", p.x(), p.y(), p.z());
+    assets.back() = '"';
+    assets += "/>\n";
+  }
+  if (!assets.empty()) xml += "  <asset>\n" + assets + "  </asset>\n";
+  xml += "  <worldbody>\n    <geom name=\"ground\" type=\"plane\" size=\"200 200 0.1\"/>\n";
+  // Static occluders are world geoms, dynamic ones free bodies. Box bodies sit at the box centre
+  // (MuJoCo box sizes are half extents, centred), mesh bodies at the base frame.
+  for (const auto& b : layout.occluders) {
+    const Eigen::Vector3d c = b.mesh ? b.world_from_base.translation()
+                                     : Eigen::Vector3d(b.world_from_base * Eigen::Vector3d(0, 0, b.size.z() / 2));
+    const std::string geom = b.mesh ? mesh_geom(b, b.name + "_hull")
+                                    : fmt::format("type=\"box\" size=\"{:.9g} {:.9g} {:.9g}\"", b.size.x() / 2,
+                                                  b.size.y() / 2, b.size.z() / 2);
     if (!b.dynamic) {
-      xml += fmt::format("    <geom name=\"{}\" {} pos=\"{:.9g} {:.9g} {:.9g}\" quat=\"{}\"/>\n", b.name,
-                         geom, c.x(), c.y(), c.z(), quat(b.world_from_box));
+      xml += fmt::format("    <body name=\"{}\" pos=\"{:.9g} {:.9g} {:.9g}\" quat=\"{}\">\n      <geom {}/>\n    </body>\n",
+                         b.name, c.x(), c.y(), c.z(), quat(b.world_from_base), geom);
     } else {
       xml += fmt::format(
           "    <body name=\"{}\" pos=\"{:.9g} {:.9g} {:.9g}\" quat=\"{}\">\n      <freejoint/>\n"
           "      <geom {} density=\"{:.6g}\"/>\n    </body>\n",
-          b.name, c.x(), c.y(), c.z(), quat(b.world_from_box), geom, o.box_density);
+          b.name, c.x(), c.y(), c.z(), quat(b.world_from_base), geom, o.density);
     }
   }
   // The subject's kinematic proxy (capsule centre at half height), moved with the pelvis by the simulator.

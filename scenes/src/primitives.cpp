@@ -29,4 +29,8 @@ sensors::TriangleMesh ground_mesh(double half_m, int cells) {
   return m;
 }
 
+sensors::TriangleMesh occluder_mesh(const Occluder& o) {
+  return o.mesh ? *o.mesh : box_mesh(o.size);
+}
+
 }  // namespace bml::scenes

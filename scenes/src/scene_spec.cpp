@@ -1,6 +1,7 @@
 #include "bml/scenes/scene_spec.hpp"
 
 #include "bml/core/error.hpp"
+#include "bml/scenes/mesh_asset.hpp"
 
 namespace bml::scenes {
 
@@ -10,6 +11,9 @@ void validate(const SceneSpec& s) {
     const auto& o = s.occluders[i];
     if (o.size_m.size() != 3) fail("occluders." + std::to_string(i) + ".size_m: expected 3 values");
     if (o.position_m.size() != 3) fail("occluders." + std::to_string(i) + ".position_m: expected 3 values");
+    if (o.kind == "mesh" && o.mesh_file.empty()) fail("occluders." + std::to_string(i) + ".mesh_file: needed for kind: mesh");
+    // Imported now (and cached), so a bad asset stops the run before anything is written.
+    if (o.kind == "mesh") (void)load_mesh_asset({o.mesh_file.resolved, o.scale, o.up_axis});
   }
   if (s.clutter.min_radius_m > s.clutter.max_radius_m)
     fail("clutter.min_radius_m is above clutter.max_radius_m");

@@ -123,7 +123,7 @@ std::vector<double> matrix_values(const Eigen::Isometry3d& t) {
 std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
                                   const std::shared_ptr<const bodies::BodyModel>& body,
                                   const bodies::MotionClip& motion, double wall_height) {
-  if (wall_height > 0) layout.boxes.push_back(scenes::occluder_wall(c.scene, layout, wall_height));
+  if (wall_height > 0) layout.occluders.push_back(scenes::occluder_wall(c.scene, layout, wall_height));
   return std::make_unique<World>(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity,
                                  c.scene.subject.reflectivity);
 }

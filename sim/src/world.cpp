@@ -18,7 +18,7 @@ struct World::Physics {
   mjModel* model = nullptr;
   mjData* data = nullptr;
   int proxy_mocap = -1;
-  std::vector<int> box_body;  // MuJoCo body id per dynamic layout box
+  std::vector<int> occluder_body;  // MuJoCo body id per dynamic layout box
 
   explicit Physics(const std::string& xml) {
     auto vfs = std::make_unique<mjVFS>();
@@ -72,32 +72,32 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
   mjcf.timestep_s = 1.0 / physics_hz;
   physics_ = std::make_unique<Physics>(scenes::scene_mjcf(layout_, mjcf));
 
-  // Ground and occluders: static meshes, or rigid instances for physics-driven boxes.
+  // Ground and occluders: static meshes, or rigid instances for physics-driven occluders.
   sensors::SurfaceLabels ground{
       sensors::SemanticClass::Ground, -1, static_cast<float>(ground_reflectivity), {}, {}};
   full_->add_static_mesh(scenes::ground_mesh(250.0, 10), ground);
   int instance = 1;
-  for (size_t i = 0; i < layout_.boxes.size(); ++i) {
-    const auto& b = layout_.boxes[i];
+  for (size_t i = 0; i < layout_.occluders.size(); ++i) {
+    const auto& b = layout_.occluders[i];
     sensors::SurfaceLabels labels{
         b.dynamic ? sensors::SemanticClass::DynamicOccluder : sensors::SemanticClass::StaticOccluder,
         instance++,
         static_cast<float>(b.reflectivity),
         {},
         {}};
-    const auto mesh = scenes::box_mesh(b.size);
+    const auto mesh = scenes::occluder_mesh(b);
     if (!b.dynamic) {
       sensors::TriangleMesh placed = mesh;
       for (size_t k = 0; k < placed.vertex_count(); ++k) {
         const Eigen::Vector3d p =
-            b.world_from_box *
+            b.world_from_base *
             Eigen::Vector3d(placed.vertices[3 * k], placed.vertices[3 * k + 1], placed.vertices[3 * k + 2]);
         for (int d = 0; d < 3; ++d) placed.vertices[3 * k + d] = static_cast<float>(p[d]);
       }
       full_->add_static_mesh(placed, labels);
     } else {
-      dynamic_boxes_.emplace_back(i, full_->add_rigid_mesh(mesh, labels, b.world_from_box));
-      physics_->box_body.push_back(mj_name2id(physics_->model, mjOBJ_BODY, b.name.c_str()));
+      dynamic_occluders_.emplace_back(i, full_->add_rigid_mesh(mesh, labels, b.world_from_base));
+      physics_->occluder_body.push_back(mj_name2id(physics_->model, mjOBJ_BODY, b.name.c_str()));
     }
   }
 
@@ -211,22 +211,22 @@ void World::place_rigid(double t) {
     while (physics_->data->time + 0.5 * physics_->model->opt.timestep < t)
       mj_step(physics_->model, physics_->data);
     std::vector<Eigen::Isometry3d> p;
-    for (size_t k = 0; k < dynamic_boxes_.size(); ++k) {
-      const int id = physics_->box_body[k];
-      const auto& box = layout_.boxes[dynamic_boxes_[k].first];
+    for (size_t k = 0; k < dynamic_occluders_.size(); ++k) {
+      const int id = physics_->occluder_body[k];
+      const auto& box = layout_.occluders[dynamic_occluders_[k].first];
       Eigen::Isometry3d body = Eigen::Isometry3d::Identity();
       const double* x = physics_->data->xpos + 3 * id;
       const double* q = physics_->data->xquat + 4 * id;
       body.translate(Eigen::Vector3d(x[0], x[1], x[2]));
       body.rotate(Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
-      // MuJoCo's body sits at the box centre; the mesh origin is the base centre.
-      p.push_back(body * Eigen::Translation3d(0, 0, -box.size.z() / 2));
+      // MuJoCo's box bodies sit at the box centre, mesh bodies at the base (the mesh origin).
+      p.push_back(box.mesh ? body : body * Eigen::Translation3d(0, 0, -box.size.z() / 2));
     }
     if (pose_cache_.size() > 512) pose_cache_.erase(pose_cache_.begin(), pose_cache_.begin() + 256);
     pose_cache_.emplace_back(t, std::move(p));
     poses = &pose_cache_.back().second;
   }
-  for (size_t k = 0; k < dynamic_boxes_.size(); ++k) full_->set_pose(dynamic_boxes_[k].second, (*poses)[k]);
+  for (size_t k = 0; k < dynamic_occluders_.size(); ++k) full_->set_pose(dynamic_occluders_[k].second, (*poses)[k]);
 }
 
 }  // namespace bml::sim

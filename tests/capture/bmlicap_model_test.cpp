@@ -225,5 +225,35 @@ TEST(BmlicapModel, SwitchesAndPresets) {
   EXPECT_THROW(BmlicapModel{bad}, InputError);
 }
 
+// The ablation switches: full attention, joints from the finest level without MMA, one level.
+TEST(BmlicapModel, AblationSwitchesRemoveTheirComponent) {
+  at::set_num_threads(2);
+  torch::manual_seed(4);
+  auto c = test_config();
+  c.block_mask = false;
+  c.mma = false;
+  BmlicapModel model(c);
+  EXPECT_TRUE(model->mma().is_empty());
+  EXPECT_EQ(model->tmt()->mask().abs().sum().item<double>(), 0.0);
+  EXPECT_GT(BmlicapModel(test_config())->tmt()->mask().isinf().sum().item<int64_t>(), 0);
+  torch::NoGradGuard no_grad;
+  model->eval();
+  const auto out = model->forward(make_batch(model, 1).points);
+  EXPECT_TRUE(torch::equal(out.joints, out.levels.back().narrow(-1, 0, 3)));
+  ASSERT_EQ(out.refined.size(), 3u);
+  EXPECT_TRUE(torch::equal(out.refined[0], out.levels[0]));
+
+  auto single = test_config();
+  single.schedule.strides = {1};
+  BmlicapModel one(single);
+  const auto o = one->forward(make_batch(one, 1).points);
+  ASSERT_EQ(o.levels.size(), 1u);
+  EXPECT_EQ(o.levels[0].size(1), 8);
+  EXPECT_EQ(one->tmt()->token_count(), 8 + 8);
+  auto coarse_last = test_config();
+  coarse_last.schedule.strides = {4, 2};
+  EXPECT_THROW(BmlicapModel{coarse_last}, InputError);
+}
+
 }  // namespace
 }  // namespace bml::capture_torch

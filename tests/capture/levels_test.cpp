@@ -101,5 +101,38 @@ TEST(Levels, CoarserLevelsLoseMoreDetail) {
   }
 }
 
+// The representation ablation's fits: linear keyframes interpolate the anchors straight at every
+// frame (the fine level included); the natural spline passes through the anchors and is not TAD.
+TEST(Levels, LinearAndNaturalFitsSwapTheRepresentationOnTheSameAnchors) {
+  const Trajectory w = window(16, 3);
+  LevelSchedule schedule;
+  schedule.frames = 16;
+  const auto chains_with = [&](CoarseFit fit) {
+    schedule.fit = fit;
+    return LevelBuilder(schedule).chains(w);
+  };
+  const auto linear = chains_with(CoarseFit::kLinear);
+  const auto natural = chains_with(CoarseFit::kNatural);
+  const auto tad = chains_with(CoarseFit::kTad);
+  ASSERT_EQ(linear.size(), 3u);
+  const LevelBuilder builder(schedule);
+  for (int l = 0; l < 3; ++l) {
+    const auto& anchors = builder.anchor_frames(l);
+    const Trajectory frames = sample_frames(linear[l], 16);
+    for (size_t i = 0; i + 1 < anchors.size(); ++i)
+      for (int f = anchors[i]; f <= anchors[i + 1]; ++f) {
+        const double u = double(f - anchors[i]) / (anchors[i + 1] - anchors[i]);
+        const Eigen::RowVectorXd lerp = (1 - u) * w.row(anchors[i]) + u * w.row(anchors[i + 1]);
+        EXPECT_LT((frames.row(f) - lerp).cwiseAbs().maxCoeff(), 1e-9) << "level " << l << " frame " << f;
+      }
+    for (size_t i = 0; i < anchors.size(); ++i)
+      EXPECT_LT((natural[l].anchors.row(i) - w.row(anchors[i])).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  // The fine level of the splines is the frame chain; the coarse ones differ from TAD.
+  EXPECT_LT((natural[2].in_handles - tad[2].in_handles).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT((natural[0].out_handles - tad[0].out_handles).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_GT((linear[2].out_handles - tad[2].out_handles).cwiseAbs().maxCoeff(), 1e-4);
+}
+
 }  // namespace
 }  // namespace bml::capture

@@ -185,6 +185,28 @@ TEST(Trainer, BaselinesTrainOnTheSameDataPathAndInfer) {
   EXPECT_THROW(train(c, run_in(scratch / "livehps_encoder")), InputError);
 }
 
+// Every ablation trains on the same data path, and its checkpoint rebuilds the ablated model.
+TEST(Trainer, AblationsTrainAndInfer) {
+  const fs::path scratch = test::scratch_dir();
+  for (const std::string& name : capture::ablation_names()) {
+    capture::TrainConfig c = capture::with_ablation(small_config(), name);
+    c.epochs = 1;
+    const TrainSummary s = train(c, run_in(scratch / name));
+    EXPECT_TRUE(std::isfinite(s.best_val_mpjpe_mm)) << name;
+    InferRun r;
+    r.data = dataset_dir();
+    r.checkpoint = scratch / name / "best.pt";
+    r.out = scratch / (name + "_pred");
+    r.split = "all";
+    EXPECT_EQ(infer(r).frames, 5 * 24) << name;
+  }
+  EXPECT_THROW(capture::with_ablation(small_config(), "no_pointnet"), InputError);
+  capture::TrainConfig bad = small_config();
+  bad.level_strides = {4, 1, 2};
+  EXPECT_THROW(train(bad, run_in(scratch / "bad")), InputError);
+  EXPECT_FALSE(fs::exists(scratch / "bad"));
+}
+
 TEST(Trainer, PretrainedEncoderLoadsIntoTraining) {
   const fs::path scratch = test::scratch_dir();
   capture::TrainConfig c = small_config();

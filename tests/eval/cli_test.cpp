@@ -154,6 +154,10 @@ TEST(Cli, MalformedInputsExit2WithOneLineNamingTheFileAndNoOutput) {
   bml::write_file_atomic(dir / "nan.bvh", bvh + "0 0 0 0 0 0\n0 nan 0 0 0 0\n");
   bml::write_file_atomic(dir / "truncated.json", "{\"sensor_info\": {\"prod_line\": \"OS-1-64\", ");
   bml::write_file_atomic(dir / "nan.csv", "Laser id,Elevation,Azimuth\n1,nan,0.0\n");
+  // A scene whose mesh occluder (resolved next to the config) is not a mesh.
+  bml::write_file_atomic(dir / "garbage.obj", "v 0 0 0\nf 1 2 9\n");
+  bml::write_file_atomic(dir / "mesh_scene.yaml",
+                         "dataset: {sequences: 1, frames: 2}\nscene:\n  occluders:\n    - {kind: mesh, mesh_file: garbage.obj}\n");
   const fs::path out = dir / "out";
   const std::pair<std::string, std::string> cases[] = {
       {"evaluate --pred " + (dir / "nan.npz").string() + " --gt " + (dir / "gt.npz").string() + " --json " +
@@ -166,6 +170,7 @@ TEST(Cli, MalformedInputsExit2WithOneLineNamingTheFileAndNoOutput) {
       {"inspect motion " + (dir / "nan.bvh").string() + " -o " + out.string(), "nan.bvh"},
       {"inspect sensor " + (dir / "truncated.json").string() + " -o " + (out / "s.png").string(), "truncated.json"},
       {"inspect sensor " + (dir / "nan.csv").string() + " -o " + (out / "s.png").string(), "nan.csv"},
+      {"generate --config " + (dir / "mesh_scene.yaml").string() + " --out " + out.string(), "garbage.obj"},
   };
   for (const auto& [args, file] : cases) {
     const Result r = bmlicap(args);

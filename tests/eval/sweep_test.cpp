@@ -187,6 +187,18 @@ TEST(OcclusionSweep, ChangedModelInvalidatesTheFinishedCells) {
   EXPECT_NE(one.at("rows")[0].at("metrics"), other.at("rows")[0].at("metrics"));
 }
 
+TEST(OcclusionSweep, TrainedModelsAreTheMainModelItsBaselinesAndAblations) {
+  RunConfig c;
+  c.baselines = {"lidarcap"};
+  c.ablations = {"no_mma", "linear"};
+  const auto models = trained_models(c, "run");
+  ASSERT_EQ(models.size(), 4u);
+  EXPECT_EQ(models[0].name, "bmlicap-tiny");
+  EXPECT_EQ(models[1].checkpoint, fs::path("run") / "train_lidarcap" / "best.pt");
+  EXPECT_EQ(models[2].name, "bmlicap-tiny-no_mma");
+  EXPECT_EQ(models[3].checkpoint, fs::path("run") / "train_ablation_linear" / "best.pt");
+}
+
 TEST(OcclusionSweep, MissingCheckpointIsAnInputError) {
   const SmallRun& r = small_run();
   SweepRun run;

@@ -19,9 +19,9 @@ TEST(Layout, IsAPureFunctionOfSeedAndSequence) {
   const auto a = bml::scenes::sample_layout(s, sensor, 7, 3), b = bml::scenes::sample_layout(s, sensor, 7, 3);
   const auto c = bml::scenes::sample_layout(s, sensor, 7, 4);
   EXPECT_TRUE(a.world_from_body.isApprox(b.world_from_body));
-  ASSERT_EQ(a.boxes.size(), b.boxes.size());
-  for (size_t i = 0; i < a.boxes.size(); ++i)
-    EXPECT_TRUE(a.boxes[i].world_from_box.isApprox(b.boxes[i].world_from_box));
+  ASSERT_EQ(a.occluders.size(), b.occluders.size());
+  for (size_t i = 0; i < a.occluders.size(); ++i)
+    EXPECT_TRUE(a.occluders[i].world_from_base.isApprox(b.occluders[i].world_from_base));
   EXPECT_FALSE(a.world_from_body.isApprox(c.world_from_body));
 }
 
@@ -39,10 +39,10 @@ TEST(Layout, RespectsRangesAndKeepsClutterOffTheSubject) {
     const double h = l.world_from_sensor.translation().z();
     EXPECT_GE(h, 1.0);
     EXPECT_LE(h, 2.0);
-    EXPECT_EQ(static_cast<int>(l.boxes.size()), s.clutter.count);
+    EXPECT_EQ(static_cast<int>(l.occluders.size()), s.clutter.count);
     const Eigen::Vector3d subject = l.world_from_body.translation();
-    for (const auto& b : l.boxes)
-      EXPECT_GT((b.world_from_box.translation() - subject).head<2>().norm(), 4.0 + s.clutter.keep_out_m)
+    for (const auto& b : l.occluders)
+      EXPECT_GT((b.world_from_base.translation() - subject).head<2>().norm(), 4.0 + s.clutter.keep_out_m)
           << b.name;
   }
 }
@@ -53,7 +53,7 @@ TEST(Layout, OcclusionWallStandsBetweenSensorAndSubject) {
   const auto wall = bml::scenes::occluder_wall(s, l, 1.0);
   const Eigen::Vector2d sensor = l.world_from_sensor.translation().head<2>();
   const Eigen::Vector2d subject = l.world_from_body.translation().head<2>();
-  const Eigen::Vector2d w = wall.world_from_box.translation().head<2>();
+  const Eigen::Vector2d w = wall.world_from_base.translation().head<2>();
   EXPECT_NEAR((sensor - w).norm() + (w - subject).norm(), (sensor - subject).norm(), 1e-6);
   EXPECT_DOUBLE_EQ(wall.size.z(), 1.0);
   EXPECT_TRUE(wall.controlled);

@@ -4,7 +4,10 @@
 #include <mujoco/mujoco.h>
 
 #include <cstring>
+#include <fstream>
 #include <memory>
+
+#include "bml/testsupport/shared_data.hpp"
 
 namespace {
 
@@ -39,6 +42,51 @@ TEST(MjcfScene, MujocoAcceptsTheSceneAndDynamicBoxesFall) {
   const double z1 = d->xpos[3 * box + 2];
   EXPECT_LT(z1, z0 - 0.3);  // fell
   EXPECT_GT(z1, 0.0);       // and rests on the ground
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// An octahedron 1 m wide and tall standing on its lower tip at (10, 0, 3), and a flat 2 x 2 m quad.
+bml::scenes::OccluderSpec mesh_occluder(const std::filesystem::path& dir, bool flat, bool dynamic) {
+  const auto file = dir / (flat ? "quad.obj" : "octa.obj");
+  std::ofstream(file) << (flat ? "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nf 1 2 3\nf 1 3 4\n"
+                               : "v 0.5 0 0\nv -0.5 0 0\nv 0 0.5 0\nv 0 -0.5 0\nv 0 0 0.5\nv 0 0 -0.5\n"
+                                 "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n");
+  bml::scenes::OccluderSpec o;
+  o.kind = "mesh";
+  o.mesh_file.text = file.string();
+  o.mesh_file.resolved = file;
+  o.position_m = {10, 0, 3};
+  o.dynamic = dynamic;
+  return o;
+}
+
+TEST(MjcfScene, MeshOccludersCollideThroughTheirHull) {
+  const auto dir = bml::test::scratch_dir();
+  bml::scenes::SceneSpec s;
+  s.clutter.count = 0;
+  s.occluders = {mesh_occluder(dir, false, true), mesh_occluder(dir, true, false)};
+  s.occluders[1].position_m = {-10, 0, 0};
+  const auto layout = bml::scenes::sample_layout(s, bml::sensors::SensorSpec{}, 3, 0);
+  ASSERT_EQ(layout.occluders.size(), 2u);
+  EXPECT_TRUE(layout.occluders[0].size.isApprox(Eigen::Vector3d(1, 1, 1)));
+  std::string error;
+  mjModel* m = load(bml::scenes::scene_mjcf(layout), error);
+  ASSERT_NE(m, nullptr) << error;
+  EXPECT_EQ(m->nmesh, 1);  // the flat quad collides as a thin box
+  mjData* d = mj_makeData(m);
+  const int body = mj_name2id(m, mjOBJ_BODY, "mesh_0");
+  ASSERT_GE(body, 0);
+  mj_forward(m, d);
+  EXPECT_NEAR(d->xpos[3 * body + 2], 3.0, 1e-9);  // the body frame is the mesh's base
+  for (int i = 0; i < 3000; ++i) mj_step(m, d);
+  // It fell 3 m and lies on the ground: its lowest vertex is at z = 0 (within contact softness).
+  double lowest = INFINITY;
+  const Eigen::Quaterniond q(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2], d->xquat[4 * body + 3]);
+  const Eigen::Vector3d x(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
+  for (size_t k = 0; k < layout.occluders[0].mesh->vertex_count(); ++k)
+    lowest = std::min(lowest, (q * Eigen::Vector3f::Map(&layout.occluders[0].mesh->vertices[3 * k]).cast<double>() + x).z());
+  EXPECT_NEAR(lowest, 0.0, 0.02);
   mj_deleteData(d);
   mj_deleteModel(m);
 }

@@ -3,6 +3,7 @@ bml_add_test(dataset/exr_io_test.cpp LIBS bml::dataset)
 bml_add_test(dataset/kitti_io_test.cpp LIBS bml::dataset)
 bml_add_test(generator_test.cpp LIBS bml::sim LABELS integration TIMEOUT 900)
 bml_add_test(occlusion_meter_test.cpp LIBS bml::sim LABELS integration TIMEOUT 600)
+bml_add_test(world_test.cpp LIBS bml::sim)
 
 # The dataset as another language reads it: generate the regression scenario,
 # then read one sequence with numpy alone.

@@ -39,7 +39,7 @@ TEST(OcclusionMeter, NoOccludersMeansNoOcclusionAndAWallOccludes) {
   EXPECT_DOUBLE_EQ(free.ratio, 0.0);
 
   auto walled = layout;
-  walled.boxes.push_back(bml::scenes::occluder_wall(scene, layout, 1.0));
+  walled.occluders.push_back(bml::scenes::occluder_wall(scene, layout, 1.0));
   bml::sim::World blocked(walled, body, motion, 500, 0.2, 0.5);
   const auto half = meter.measure(blocked, pose, 0, 0.0);
   EXPECT_GT(half.ratio, 0.15);

@@ -20,7 +20,10 @@ BmlicapConfig with_tmt(const TmtOptions& tmt, int64_t hidden) {
 BmlicapConfig resolved(BmlicapConfig c) {
   if (c.refine_steps < 1) throw InputError("BmlicapModel: refine_steps must be >= 1");
   if (c.joints != 24) throw InputError("BmlicapModel: the SMPL IK needs 24 joints");
+  if (c.schedule.strides.empty() || c.schedule.strides.back() != 1)
+    throw InputError("BmlicapModel: the finest level must have stride 1 (level_strides ends in 1)");
   c.schedule.handles_as_offsets = c.handles_as_offsets;
+  c.tmt.block_mask = c.block_mask;
   c.tmt.mask_same_level_causal = c.mask_same_level_causal;
   c.tmt.joints = c.joints;
   c.tmt.in_features = c.pointnet.feature_dim();
@@ -79,7 +82,7 @@ BmlicapModelImpl::BmlicapModelImpl(BmlicapConfig config)
   mma.hidden = c.mma_hidden;
   mma.handles_as_offsets = c.handles_as_offsets;
   mma.residual = c.mma_residual;
-  mma_ = register_module("mma", Mma(levels_, mma));
+  if (c.mma) mma_ = register_module("mma", Mma(levels_, mma));
   ik_ = register_module("ik", StgcnIk(c.stgcn));
   if (c.refine_steps > 1) {
     feedback_ = register_module("feedback", torch::nn::Linear(c.joints * 3, c.tmt.d_model));
@@ -111,10 +114,15 @@ BmlicapOutput BmlicapModelImpl::forward_features(const torch::Tensor& features) 
       extra = feedback_->forward(prev.flatten(2));
     }
     tokens = tmt_->forward(features, extra);
-    auto aggregated = mma_->forward(tokens.levels);
+    if (c.mma) {
+      auto aggregated = mma_->forward(tokens.levels);
+      out.refined = std::move(aggregated.refined);
+      out.joints = aggregated.joints;
+    } else {
+      out.refined = tokens.levels;
+      out.joints = tokens.levels.back().narrow(-1, 0, 3);
+    }
     out.levels = std::move(tokens.levels);
-    out.refined = std::move(aggregated.refined);
-    out.joints = aggregated.joints;
     out.step_joints.push_back(out.joints);
   }
   const auto& ik_feature = c.ik_feature == IkFeature::kPointNet ? features : tokens.point_tokens;

@@ -126,7 +126,10 @@ TmtImpl::TmtImpl(TmtOptions options, int64_t frames, std::vector<std::vector<int
     }
     sizes_.push_back(static_cast<int64_t>(level.size()));
   }
-  mask_ = register_buffer("mask", block_causal_mask(frames, sizes_, o.mask_same_level_causal));
+  // Without the block mask (the ablation) every token attends to every other one.
+  const int64_t tokens = frames + static_cast<int64_t>(times.size());
+  mask_ = register_buffer("mask", o.block_mask ? block_causal_mask(frames, sizes_, o.mask_same_level_causal)
+                                               : torch::zeros({tokens, tokens}));
   point_pe_ = register_buffer("point_pe", sinusoidal_encoding(torch::arange(frames), o.d_model));
   motion_pe_ = register_buffer(
       "motion_pe",

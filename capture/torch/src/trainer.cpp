@@ -167,6 +167,7 @@ void load_encoder(const CaptureNet& model, const capture::TrainConfig& c) {
 }  // namespace
 
 TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
+  capture::validate(c);
   at::set_num_threads(std::max(1, run.threads));
   keep_freed_memory();
   ProcessGroup group(run.world_size, run.rank, run.master);

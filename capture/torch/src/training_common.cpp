@@ -30,6 +30,10 @@ BmlicapConfig model_config(const capture::TrainConfig& c) {
   BmlicapConfig m = BmlicapConfig::preset(c.model);
   m.schedule.frames = c.window;
   m.schedule.handles_as_offsets = c.handles_as_offsets;
+  m.schedule.strides = c.level_strides;
+  m.schedule.fit = capture::level_fit(c);
+  m.block_mask = c.block_mask;
+  m.mma = c.mma;
   m.num_points = c.points;
   clamp_centroids(m.pointnet, c.points);
   m.handles_as_offsets = c.handles_as_offsets;

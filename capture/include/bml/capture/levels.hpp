@@ -10,10 +10,16 @@
 
 namespace bml::capture {
 
+// How a level's chain is fitted on its anchors (the representation ablation): TAD of the fine
+// chain (the method), the natural spline through the anchors ("no TAD"), or straight segments
+// between them (linear keyframes, handles at the chord's thirds; the fine level too).
+enum class CoarseFit { kTad, kNatural, kLinear };
+
 struct LevelSchedule {
   int frames = 32;
   std::vector<int> strides = {4, 2, 1};  // strictly decreasing; 8/16/32 tokens at T = 32
   bool handles_as_offsets = false;       // store [J, C_in - J, C_out - J] instead of points
+  CoarseFit fit = CoarseFit::kTad;
   TadOptions tad;
 };
 
@@ -49,5 +55,8 @@ BezierChain unpack_level(const Eigen::VectorXd& knots, const Trajectory& packed,
 // Loss mask for packed targets (`mask_end_handles`): ones, except the unused first in-handle and
 // last out-handle of every joint, which are zero.
 Trajectory end_handle_mask(int anchors, int joints);
+// Straight segments through `points` at `knots`, as a chain (handles at the chords' thirds; the
+// unused end handles continue the end segments).
+BezierChain linear_chain(const Eigen::VectorXd& knots, const Trajectory& points);
 
 }  // namespace bml::capture

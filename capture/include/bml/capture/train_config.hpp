@@ -6,6 +6,7 @@
 #include <bml/core/config.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace bml::capture {
 
@@ -18,6 +19,11 @@ struct TrainConfig {
   bool mask_same_level_causal = false;
   bool handles_as_offsets = false;
   int refine_steps = 1;
+  // Ablation switches (method doc §12): level strides, how coarse levels are fitted, the block mask, MMA.
+  std::vector<int> level_strides = {4, 2, 1};
+  std::string level_fit = "tad";
+  bool block_mask = true;
+  bool mma = true;
   cfg::FilePath encoder;  // pre-trained PointNet++ weights (bmlicap pretrain), optional
   bool freeze_encoder = false;
 
@@ -68,6 +74,14 @@ struct TrainConfig {
             cfg::doc("motion tokens also causal within their own level"));
     v.field("handles_as_offsets", handles_as_offsets, cfg::doc("store handles as offsets from anchors"));
     v.field("refine_steps", refine_steps, cfg::doc("TMT+MMA passes (1 = single pass)").range(1, 8));
+    v.field("level_strides", level_strides,
+            cfg::doc("frame stride of each motion level, coarse first, ending in 1 ([1]: one level)").range(1, 256));
+    v.field("level_fit", level_fit,
+            cfg::doc("chains of the levels: tad (the method), natural (spline through the anchors, \"no TAD\"), "
+                     "linear (keyframes)")
+                .one_of({"tad", "natural", "linear"}));
+    v.field("block_mask", block_mask, cfg::doc("block-wise causal attention mask (false: full attention)"));
+    v.field("mma", mma, cfg::doc("Multi-level Motion Aggregator (false: joints from the finest level)"));
     v.field("encoder", encoder,
             cfg::doc("pre-trained PointNet++ checkpoint (bmlicap pretrain); empty = none").existing());
     v.field("freeze_encoder", freeze_encoder, cfg::doc("keep the pre-trained encoder fixed"));
@@ -106,5 +120,14 @@ struct TrainConfig {
 
 // The window options of the training (stride = config.stride) or evaluation windows.
 WindowOptions window_options(const TrainConfig& config, int stride);
+// InputError for combinations a field check cannot see (the level strides against the window).
+void validate(const TrainConfig& config);
+// The paper's BMLiCap ablations (§12), each one switch away from the method: linear (keyframes),
+// no_tad (natural spline through the anchors), single_level (L = 1), no_block_mask, no_mma.
+const std::vector<std::string>& ablation_names();
+// `config` with the ablation `name` applied; InputError for an unknown name.
+TrainConfig with_ablation(TrainConfig config, const std::string& name);
+// The level chains named by `level_fit`.
+CoarseFit level_fit(const TrainConfig& config);
 
 }  // namespace bml::capture

@@ -107,6 +107,7 @@ struct RunConfig {
   sim::GeneratorConfig generate;
   capture::TrainConfig train;
   std::vector<std::string> baselines;
+  std::vector<std::string> ablations;
   EvaluateSpec evaluate;
   SweepSpec sweep;
   MotionSpec motion;
@@ -120,6 +121,9 @@ struct RunConfig {
     v.field("baselines", baselines,
             cfg::doc("architectures trained beside it by the train stage, same data and schedule "
                      "(lidarcap, livehps), into train_<name>/"));
+    v.field("ablations", ablations,
+            cfg::doc("BMLiCap ablations trained beside it, same data and schedule (linear, no_tad, single_level, "
+                     "no_block_mask, no_mma), into train_ablation_<name>/"));
     v.section("evaluate", evaluate, "closed-loop scoring of the predictions on the generated dataset");
     v.section("sweep", sweep, "the occlusion x frame-drop sweep over every trained model");
     v.section("motion", motion, "motion input of the motion stages");

@@ -1,20 +1,25 @@
 #pragma once
 // A concrete, seeded arrangement of a scene for one sequence: where the sensor
-// and the subject stand, the subject's shape, and every box occluder.
-// sample_layout() is a pure function of (spec, seed, sequence index).
+// and the subject stand, the subject's shape, and every occluder.
+// sample_layout() is a pure function of (spec, seed, sequence index) and the
+// contents of the mesh files the spec names.
 #include <Eigen/Geometry>
 #include <bml/scenes/scene_spec.hpp>
 #include <bml/sensors/sensor_spec.hpp>
+#include <bml/sensors/triangle_mesh.hpp>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace bml::scenes {
 
-struct Box {
+struct Occluder {
   std::string name;
-  Eigen::Vector3d size = Eigen::Vector3d::Ones();                    // extent x, y, z
-  Eigen::Isometry3d world_from_box = Eigen::Isometry3d::Identity();  // base centre
+  // Mesh occluders: the mesh in the base frame; null for boxes.
+  std::shared_ptr<const sensors::TriangleMesh> mesh;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();                    // extent x, y, z (a mesh's bounding box)
+  Eigen::Isometry3d world_from_base = Eigen::Isometry3d::Identity();  // base centre
   double reflectivity = 0.3;
   bool dynamic = false;
   bool controlled = false;  // placed by the occlusion controller
@@ -27,13 +32,13 @@ struct Layout {
   Eigen::VectorXd beta;
   double subject_distance_m = 0.0;
   double subject_azimuth_rad = 0.0;
-  std::vector<Box> boxes;
+  std::vector<Occluder> occluders;
 };
 
 Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, uint64_t seed,
                      uint64_t sequence);
 
 // The box the occlusion controller sizes: between sensor and subject start, of height `height_m`.
-Box occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m);
+Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m);
 
 }  // namespace bml::scenes

@@ -1,7 +1,8 @@
 #pragma once
-// The MuJoCo model of a layout: ground plane, static boxes as world geoms,
-// dynamic boxes as free bodies, and the subject's kinematic proxy (a mocap
-// capsule that the simulator moves with the pelvis).
+// The MuJoCo model of a layout: ground plane, static occluders as fixed
+// bodies, dynamic ones as free bodies, and the subject's kinematic proxy (a
+// mocap capsule that the simulator moves with the pelvis). Mesh occluders
+// collide through the convex hull of their support points.
 #include <bml/scenes/layout.hpp>
 #include <string>
 
@@ -9,7 +10,8 @@ namespace bml::scenes {
 
 struct MjcfSceneOptions {
   double timestep_s = 0.002;
-  double box_density = 300.0;
+  double density = 300.0;
+  int hull_directions = 128;  // support directions sampled for a mesh's collision hull
   double subject_height_m = 1.7;
 };
 

@@ -9,10 +9,14 @@
 
 namespace bml::scenes {
 
-// A box-shaped occluder placed explicitly (wall, pillar and box are boxes of different proportions).
+// An occluder placed explicitly: a box (wall, pillar and box are boxes of different
+// proportions) or a mesh imported through assimp, placed by the centre of its base.
 struct OccluderSpec {
   std::string kind = "box";
   std::vector<double> size_m = {1.0, 1.0, 1.0};
+  cfg::FilePath mesh_file;
+  double scale = 1.0;
+  std::string up_axis = "z";
   std::vector<double> position_m = {5.0, 0.0, 0.0};  // centre of the base
   double yaw_deg = 0.0;
   double reflectivity = 0.3;
@@ -20,8 +24,11 @@ struct OccluderSpec {
 
   template <class V>
   void visit(V& v) {
-    v.field("kind", kind, cfg::doc("shape").one_of({"box", "wall", "pillar"}));
-    v.field("size_m", size_m, cfg::doc("extent x, y, z").in("m").above(0));
+    v.field("kind", kind, cfg::doc("shape").one_of({"box", "wall", "pillar", "mesh"}));
+    v.field("size_m", size_m, cfg::doc("extent x, y, z (boxes)").in("m").above(0));
+    v.field("mesh_file", mesh_file, cfg::doc("mesh for kind: mesh (OBJ, PLY, glTF/GLB, FBX, STL)").existing());
+    v.field("scale", scale, cfg::doc("mesh units to metres (kind: mesh)").range(1e-6, 1e6));
+    v.field("up_axis", up_axis, cfg::doc("the mesh's up axis; y for glTF and most exports").one_of({"z", "y"}));
     v.field("position_m", position_m, cfg::doc("centre of the base x, y, z").in("m"));
     v.field("yaw_deg", yaw_deg, cfg::doc("rotation about Z").in("deg"));
     v.field("reflectivity", reflectivity, cfg::doc("Lambertian reflectivity").range(0, 1));

@@ -1,6 +1,6 @@
 #pragma once
 // The simulated world of one sequence over time. MuJoCo holds the scene (the
-// layout's generated MJCF: ground, static boxes, free boxes stepped by mj_step,
+// layout's generated MJCF: ground, static occluders, free ones stepped by mj_step,
 // the subject's kinematic proxy); the subject's skinned mesh follows its motion.
 // pose(t) advances physics to t and mirrors every geometry into the ray casters.
 #include <bml/bodies/body_model.hpp>
@@ -62,7 +62,7 @@ class World {
   bodies::Skinner skinner_;
   std::unique_ptr<sensors::RayCaster> full_, subject_;
   sensors::GeometryId subject_in_full_ = -1, subject_alone_ = -1;
-  std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_boxes_;  // (layout box, geometry)
+  std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;  // (layout box, geometry)
   std::unique_ptr<Physics> physics_;
   std::vector<float> vertices_;
   std::deque<Posed> posed_cache_;

@@ -31,8 +31,11 @@ struct BmlicapConfig {
   StgcnOptions stgcn;
   IkFeature ik_feature = IkFeature::kPointNet;
   Rot6dConvention rot6d = Rot6dConvention::kColumn;
+  bool block_mask = true;
   bool mask_same_level_causal = false;
   bool handles_as_offsets = false;
+  // MMA's top-down fusion; off (the ablation): the joints are the finest level's positions.
+  bool mma = true;
   // Iterative refinement: run TMT + MMA this many times on the same PointNet++ features, adding
   // Linear(K*3 -> d) of the previous step's joints (zero-initialised) to the point tokens.
   int refine_steps = 1;
@@ -67,7 +70,7 @@ class BmlicapModelImpl : public torch::nn::Module {
   const capture::LevelBuilder& levels() const { return levels_; }
   PointNet2Encoder encoder() const { return encoder_; }
   Tmt tmt() const { return tmt_; }
-  Mma mma() const { return mma_; }
+  Mma mma() const { return mma_; }  // null without MMA
   StgcnIk ik() const { return ik_; }
 
  private:

@@ -18,6 +18,7 @@ struct TmtOptions {
   double dropout = 0.1;
   int64_t in_features = 1024;  // per-frame PointNet++ feature
   int64_t joints = 24;
+  bool block_mask = true;               // false: full attention (the ablation)
   bool mask_same_level_causal = false;  // also idx_k <= idx_q within a motion level
   bool pre_ln = false;                  // custom pre-LN layers instead of torch's post-LN ones
 
