@@ -394,9 +394,16 @@ GenerateSummary generate(const GeneratorConfig& c, const GenerateOptions& o) {
       std::error_code ec;
       fs::remove_all(dir, ec);  // an unfinished sequence is redone from scratch
       GenerateTimings t;
-      const int frames = generate_sequence(c, todo[k], dir, &t);
+      int frames = 0;
+      try {
+        frames = generate_sequence(c, todo[k], dir, &t);
+      } catch (...) {
+        fs::remove_all(dir, ec);  // a failed sequence (disk full, ...) leaves nothing behind
+        throw;
+      }
       progress.advance(static_cast<uint64_t>(frames));
       std::lock_guard lock(mu);
+      out.keep();  // finished sequences stay for --resume, whatever fails later
       ++summary.generated;
       summary.frames += frames;
       summary.timings += t;

@@ -1,4 +1,4 @@
-bml_add_test(cli_test.cpp LIBS bml::core nlohmann_json::nlohmann_json LABELS integration)
+bml_add_test(cli_test.cpp LIBS bml::core nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
 add_dependencies(eval_cli_test bmlicap)
 bml_add_test(pipeline_test.cpp LIBS bml::eval LABELS integration)
 bml_add_test(metrics_test.cpp LIBS bml::eval)

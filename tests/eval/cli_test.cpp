@@ -182,6 +182,49 @@ TEST(Cli, MalformedInputsExit2WithOneLineNamingTheFileAndNoOutput) {
   }
 }
 
+// A full disk (a per-file size limit: writes fail with EFBIG) stops generation with one line naming
+// the file. A run that finished nothing leaves nothing; otherwise the finished sequences stay, the
+// failed one is not marked done, and --resume on a free disk finishes the set with the bytes of an
+// uninterrupted run.
+TEST(Cli, FullDiskStopsGenerationAndResumeFinishesTheSet) {
+  const auto dir = bml::test::scratch_dir();
+  const auto cfg = write(dir, "gen.yaml",
+                         "dataset: {seed: 5, sequences: 2, frames: 3, slices: 4}\n"
+                         "sensor: {model: os1-32, columns: 512}\nscene: {clutter: {count: 2}}\n");
+  const std::string generate = "generate --config " + cfg.string() + " --out ";
+  // A limit below a frame's ~100 KB (ulimit -f counts 512-byte blocks in dash, 1024 in bash).
+  const auto on_full_disk = [&](const std::string& args) {
+    return bml::test::run_command("trap '' XFSZ; ulimit -f 80; exec " +
+                                  (bml::test::binary_dir() / "bin" / "bmlicap").string() + " " + args);
+  };
+  // Exit 1 and one error line (beside the progress lines) naming the file that could not be written.
+  const auto expect_disk_error = [&](const Result& r) {
+    EXPECT_EQ(r.code, 1) << r.output;
+    const size_t at = r.output.find("bmlicap: failed: ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+    EXPECT_EQ(r.output.find("bmlicap: ", at + 1), std::string::npos) << r.output;
+    EXPECT_NE(line.find(".pcd: cannot write PCD file (disk full"), std::string::npos) << line;
+  };
+  ASSERT_EQ(bmlicap(generate + (dir / "free").string()).code, 0);
+
+  expect_disk_error(on_full_disk(generate + (dir / "fresh").string()));
+  EXPECT_FALSE(fs::exists(dir / "fresh"));
+
+  ASSERT_EQ(bmlicap(generate + (dir / "full").string() + " --shard 0/2").code, 0);
+  expect_disk_error(on_full_disk(generate + (dir / "full").string() + " --resume"));
+  EXPECT_TRUE(fs::exists(dir / "full" / "seq_000000" / "sequence.json"));
+  EXPECT_FALSE(fs::exists(dir / "full" / "seq_000001" / "sequence.json"));
+  EXPECT_FALSE(fs::exists(dir / "full" / "manifest.json"));
+  for (const auto& e : fs::recursive_directory_iterator(dir / "full"))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "temp file left: " << e.path();
+
+  const Result resumed = bmlicap(generate + (dir / "full").string() + " --resume");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_EQ(bmlicap("verify " + (dir / "full").string()).code, 0);
+  EXPECT_EQ(bml::read_file(dir / "free" / "manifest.json"), bml::read_file(dir / "full" / "manifest.json"));
+}
+
 TEST(Cli, RunWritesResolvedConfigAndVerifiableManifest) {
   const auto dir = bml::test::scratch_dir();
   const auto cfg = write(dir, "ok.yaml", kGood);

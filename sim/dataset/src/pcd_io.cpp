@@ -148,7 +148,8 @@ void write_pcd(const fs::path& path, const PointCloud& cloud) {
   std::error_code ec;
   if (rc != 0) {
     fs::remove(tmp, ec);
-    throw RuntimeError(path.string() + ": cannot write PCD file");
+    // PCL's writer keeps no errno (it is overwritten by then): name the usual causes.
+    throw RuntimeError(path.string() + ": cannot write PCD file (disk full, file size limit or no permission)");
   }
   fs::rename(tmp, path, ec);
   if (ec) {
