@@ -4,6 +4,7 @@
 #include <bml/bodies/shape_space.hpp>
 #include <bml/core/rng.hpp>
 #include <bml/scenes/mesh_asset.hpp>
+#include <algorithm>
 #include <cmath>
 
 namespace bml::scenes {
@@ -36,6 +37,15 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
   l.world_from_body = yaw_at(start, heading) * bodies::body_to_world();
   Stream shape = rng.child("shape");
   l.beta = scene.subject.random_shape ? bodies::sample_beta(shape) : Eigen::VectorXd::Zero(10);
+  // Materials: the configured reflectivity per part, jittered per sequence.
+  Stream materials = rng.child("materials");
+  const auto& parts = scene.subject.part_reflectivity;
+  for (size_t p = 0; p < 24; ++p) {
+    const double base = parts.size() == 24 ? parts[p] : scene.subject.reflectivity;
+    const double jitter = scene.subject.reflectivity_jitter;
+    l.part_reflectivity.push_back(
+        jitter > 0 ? std::clamp(base + materials.uniform(-jitter, jitter), 0.0, 1.0) : base);
+  }
 
   // Sensor: configured mount with a random height and a tilt towards the subject.
   const double height = rng.uniform(scene.mount.min_height_m, scene.mount.max_height_m);

@@ -21,6 +21,9 @@ void validate(const SceneSpec& s) {
   if (s.subject.min_distance_m > s.subject.max_distance_m)
     fail("subject.min_distance_m is above subject.max_distance_m");
   if (s.mount.min_height_m > s.mount.max_height_m) fail("mount.min_height_m is above mount.max_height_m");
+  if (!s.subject.part_reflectivity.empty() && s.subject.part_reflectivity.size() != 24)
+    fail("subject.part_reflectivity: expected 24 values (one per SMPL body part), got " +
+         std::to_string(s.subject.part_reflectivity.size()));
   if (s.subject.motion == "bvh" && s.subject.motion_file.empty())
     fail("subject.motion_file: needed for motion: bvh");
 }

@@ -105,6 +105,16 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
   sensors::SurfaceLabels human{
       sensors::SemanticClass::Human, 0, static_cast<float>(subject_reflectivity), {}, {}};
   human.vertex_part.assign(body_->parts().begin(), body_->parts().end());
+  // Per-part materials of the layout: one value for the whole surface when they agree.
+  const auto& parts = layout_.part_reflectivity;
+  if (parts.size() == static_cast<size_t>(bodies::kNumJoints)) {
+    if (std::all_of(parts.begin(), parts.end(), [&](double r) { return r == parts.front(); })) {
+      human.reflectivity = static_cast<float>(parts.front());
+    } else {
+      for (int part : body_->parts())
+        human.vertex_reflectivity.push_back(static_cast<float>(parts.at(static_cast<size_t>(part))));
+    }
+  }
   const auto rest = body_mesh(*body_, skinner_.rest_vertices());
   subject_in_full_ = full_->add_deforming_mesh(rest, human);
   subject_alone_ = subject_->add_deforming_mesh(rest, human);

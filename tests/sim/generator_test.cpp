@@ -12,6 +12,7 @@
 #include "bml/core/manifest.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/dataset/pcd_io.hpp"
+#include "bml/scenes/layout.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
@@ -73,6 +74,41 @@ TEST(Generator, WritesPairedDataWithLabels) {
   EXPECT_NEAR(cy, joints[1], 0.5);
   for (auto p : human.part) EXPECT_GE(p, 0);
   EXPECT_TRUE(bml::verify_manifest(dir / "a").ok());
+}
+
+// Per-part materials: bright legs, dark everything else; intensity follows (noise off).
+TEST(Generator, PartReflectivityShowsInTheIntensity) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.sensor.noise.enabled = false;
+  c.dataset.sequences = 1;
+  c.scene.subject.part_reflectivity.assign(24, 0.1);
+  for (int leg : {1, 2, 4, 5}) c.scene.subject.part_reflectivity[leg] = 0.9;  // hips and knees
+  bml::sim::generate(c, options(dir / "a"));
+  double legs = 0, rest = 0;
+  int n_legs = 0, n_rest = 0;
+  for (int f = 0; f < 4; ++f) {
+    const auto human = bml::dataset::read_pcd(dir / "a" / "seq_000000" / "human" / ("00000" + std::to_string(f) + ".pcd"));
+    for (size_t i = 0; i < human.size(); ++i) {
+      const int p = human.part[i];
+      const bool leg = p == 1 || p == 2 || p == 4 || p == 5;
+      (leg ? legs : rest) += human.intensity[i];
+      ++(leg ? n_legs : n_rest);
+    }
+  }
+  ASSERT_GT(n_legs, 10);
+  ASSERT_GT(n_rest, 10);
+  EXPECT_GT(legs / n_legs, 3.0 * rest / n_rest);
+
+  // Jitter moves each part within its range, per sequence.
+  bml::scenes::SceneSpec scene;
+  scene.subject.reflectivity_jitter = 0.2;
+  const auto l = bml::scenes::sample_layout(scene, c.sensor, 3, 0);
+  ASSERT_EQ(l.part_reflectivity.size(), 24u);
+  for (double r : l.part_reflectivity) EXPECT_NEAR(r, scene.subject.reflectivity, 0.2);
+  EXPECT_NE(l.part_reflectivity[0], l.part_reflectivity[1]);
+  scene.subject.part_reflectivity = {0.5, 0.5};
+  EXPECT_THROW(bml::scenes::validate(scene), bml::InputError);
 }
 
 TEST(Generator, SameBytesWhateverTheWorkersShardsOrInterruption) {

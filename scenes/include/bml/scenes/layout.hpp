@@ -30,6 +30,7 @@ struct Layout {
   // Subject placement: world_from_body = translation * yaw * body_to_world().
   Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
   Eigen::VectorXd beta;
+  std::vector<double> part_reflectivity;  // the subject's, per SMPL body part (24)
   double subject_distance_m = 0.0;
   double subject_azimuth_rad = 0.0;
   std::vector<Occluder> occluders;

@@ -68,6 +68,8 @@ struct SubjectSpec {
   double min_distance_m = 3.0;
   double max_distance_m = 30.0;
   double reflectivity = 0.45;
+  std::vector<double> part_reflectivity;  // per SMPL body part (24, joint order); empty: `reflectivity`
+  double reflectivity_jitter = 0.0;       // per part and sequence, uniform within +-
   bool random_shape = true;
 
   template <class V>
@@ -83,6 +85,11 @@ struct SubjectSpec {
     v.field("max_distance_m", max_distance_m,
             cfg::doc("farthest start distance from the sensor").in("m").range(0.5, 200));
     v.field("reflectivity", reflectivity, cfg::doc("skin/clothing reflectivity").range(0, 1));
+    v.field("part_reflectivity", part_reflectivity,
+            cfg::doc("reflectivity per body part, 24 values in SMPL joint order (empty: reflectivity everywhere)")
+                .range(0, 1));
+    v.field("reflectivity_jitter", reflectivity_jitter,
+            cfg::doc("per-sequence random offset of each part's reflectivity, uniform within +-").range(0, 0.5));
     v.field("random_shape", random_shape, cfg::doc("draw beta from the shape sampler (else beta = 0)"));
   }
 };
