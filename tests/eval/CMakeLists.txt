@@ -1,4 +1,5 @@
-bml_add_test(cli_test.cpp LIBS bml::core nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
+# The quickstart test runs the whole closed loop (about 4 min; 15-20 min under ASan).
+bml_add_test(cli_test.cpp LIBS bml::core nlohmann_json::nlohmann_json LABELS integration TIMEOUT 900)
 add_dependencies(eval_cli_test bmlicap)
 bml_add_test(pipeline_test.cpp LIBS bml::eval LABELS integration)
 bml_add_test(metrics_test.cpp LIBS bml::eval)
