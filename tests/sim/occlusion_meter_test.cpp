@@ -9,24 +9,16 @@
 #include "bml/sim/generator.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
+#include "clear_view.hpp"
 
 namespace {
 
 TEST(OcclusionMeter, NoOccludersMeansNoOcclusionAndAWallOccludes) {
-  bml::scenes::SceneSpec scene;
-  scene.clutter.count = 0;
-  scene.subject.min_distance_m = scene.subject.max_distance_m = 6;
-  scene.mount.min_height_m = scene.mount.max_height_m = 1.0;
-  scene.mount.max_tilt_deg = 0;
-  bml::sensors::SensorSpec sensor;
-  sensor.model = "os1-64";
-  sensor.columns = 512;
+  bml::scenes::SceneSpec scene = bml::test::clear_view_scene();
+  const bml::sensors::SensorSpec sensor = bml::test::clear_view_sensor();
   const auto layout = bml::scenes::sample_layout(scene, sensor, 5, 0);
   const auto body = bml::bodies::open_body();
-  bml::bodies::ProceduralOptions po;
-  po.duration = 1;
-  po.actions = {bml::bodies::Action::kIdle};
-  const auto motion = bml::bodies::procedural_motion(po, 1, 0).clip;
+  const auto motion = bml::test::idle_motion();
   const auto model = bml::sensors::resolve_sensor(sensor);
   const bml::sensors::FiringSchedule schedule(model);
   const auto pose = [&](double) { return layout.world_from_sensor; };

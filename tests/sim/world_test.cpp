@@ -10,6 +10,7 @@
 #include "bml/sensors/sensor_spec.hpp"
 #include "bml/sim/occlusion_meter.hpp"
 #include "bml/testsupport/shared_data.hpp"
+#include "clear_view.hpp"
 
 namespace {
 
@@ -26,14 +27,8 @@ std::filesystem::path wall_obj(const std::filesystem::path& dir) {
 // of the subject: the mesh's base frame and its MuJoCo body agree with the box's.
 TEST(World, MeshOccluderHidesTheSubjectLikeTheBoxItWasMadeFrom) {
   const auto dir = bml::test::scratch_dir();
-  bml::scenes::SceneSpec scene;
-  scene.clutter.count = 0;
-  scene.subject.min_distance_m = scene.subject.max_distance_m = 6;
-  scene.mount.min_height_m = scene.mount.max_height_m = 1.0;
-  scene.mount.max_tilt_deg = 0;
-  bml::sensors::SensorSpec sensor;
-  sensor.model = "os1-64";
-  sensor.columns = 512;
+  bml::scenes::SceneSpec scene = bml::test::clear_view_scene();
+  const bml::sensors::SensorSpec sensor = bml::test::clear_view_sensor();
   const auto open = bml::scenes::sample_layout(scene, sensor, 5, 0);
   const double a = open.subject_azimuth_rad;
 
@@ -48,10 +43,7 @@ TEST(World, MeshOccluderHidesTheSubjectLikeTheBoxItWasMadeFrom) {
   mesh.mesh_file.text = mesh.mesh_file.resolved.string();
 
   const auto body = bml::bodies::open_body();
-  bml::bodies::ProceduralOptions po;
-  po.duration = 1;
-  po.actions = {bml::bodies::Action::kIdle};
-  const auto motion = bml::bodies::procedural_motion(po, 1, 0).clip;
+  const auto motion = bml::test::idle_motion();
   const bml::sensors::FiringSchedule schedule(bml::sensors::resolve_sensor(sensor));
   bml::sim::OcclusionMeter meter(schedule, 4);
   const auto ratio = [&](bml::scenes::OccluderSpec o, bool dynamic) {
