@@ -9,6 +9,7 @@ bml_add_module(scenes
     src/primitives.cpp
     src/mjcf_scene.cpp
     src/mesh_asset.cpp
+    src/terrain.cpp
   PUBLIC_DEPS
     bml::core
     bml::bodies

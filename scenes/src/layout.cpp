@@ -27,6 +27,8 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
                      uint64_t sequence) {
   Stream rng(seed, sequence, "scene/layout");
   Layout l;
+  l.terrain = Terrain::sample(scene.ground, seed, sequence);
+  const Terrain& ground = l.terrain;
 
   // Subject: distance, azimuth from the sensor, heading, shape.
   l.subject_distance_m = rng.uniform(scene.subject.min_distance_m, scene.subject.max_distance_m);
@@ -53,10 +55,10 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
   const Eigen::Vector3d rpy(sensor.rpy_deg.size() == 3 ? sensor.rpy_deg[0] * kDeg : 0.0,
                             sensor.rpy_deg.size() == 3 ? sensor.rpy_deg[1] * kDeg : 0.0,
                             sensor.rpy_deg.size() == 3 ? sensor.rpy_deg[2] * kDeg : 0.0);
+  const Eigen::Vector2d mount(sensor.position_m.size() == 3 ? sensor.position_m[0] : 0.0,
+                              sensor.position_m.size() == 3 ? sensor.position_m[1] : 0.0);
   l.world_from_sensor = Eigen::Isometry3d::Identity();
-  l.world_from_sensor.translate(Eigen::Vector3d(sensor.position_m.size() == 3 ? sensor.position_m[0] : 0.0,
-                                                sensor.position_m.size() == 3 ? sensor.position_m[1] : 0.0,
-                                                height));
+  l.world_from_sensor.translate(Eigen::Vector3d(mount.x(), mount.y(), ground.height(mount.x(), mount.y()) + height));
   l.world_from_sensor.rotate(Eigen::AngleAxisd(rpy.z() + l.subject_azimuth_rad, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(rpy.y() + tilt, Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()));
@@ -73,8 +75,9 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
       for (size_t k = 0; k < b.mesh->vertex_count(); ++k) box.extend(Eigen::Vector3f::Map(&b.mesh->vertices[3 * k]));
       b.size = box.sizes().cast<double>();
     }
-    b.world_from_base =
-        yaw_at(Eigen::Vector3d(o.position_m[0], o.position_m[1], o.position_m[2]), o.yaw_deg * kDeg);
+    const Eigen::Vector2d xy(o.position_m[0], o.position_m[1]);
+    const double floor = ground.floor_under(xy, b.size.head<2>() / 2, o.yaw_deg * kDeg);
+    b.world_from_base = yaw_at(Eigen::Vector3d(xy.x(), xy.y(), floor + o.position_m[2]), o.yaw_deg * kDeg);
     b.reflectivity = o.reflectivity;
     b.dynamic = o.dynamic;
     l.occluders.push_back(b);
@@ -96,7 +99,8 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
     b.name = "clutter_" + std::to_string(i);
     b.size = size;
     // Dynamic boxes start in the air and fall under MuJoCo physics.
-    b.world_from_base = yaw_at(p + Eigen::Vector3d(0, 0, dynamic ? 0.5 + size.z() : 0.0), yaw);
+    const double floor = ground.floor_under(p.head<2>(), size.head<2>() / 2, yaw);
+    b.world_from_base = yaw_at(p + Eigen::Vector3d(0, 0, floor + (dynamic ? 0.5 + size.z() : 0.0)), yaw);
     b.reflectivity = reflectivity;
     b.dynamic = dynamic;
     l.occluders.push_back(b);
@@ -116,13 +120,14 @@ Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double heig
   const double along = std::max(0.5, dist / 3.0);
   const double width = 2.0 * kSubjectArea + 2.0;
   Eigen::Vector3d centre = subject - along * dir;
-  centre.z() = 0;
+  const double yaw = std::atan2(dir.y(), dir.x());
+  centre.z() = layout.terrain.floor_under(centre.head<2>(), Eigen::Vector2d(0.1, width / 2), yaw);
   Occluder b;
   b.name = "occlusion_wall";
   b.controlled = true;
   b.reflectivity = 0.35;
   b.size = Eigen::Vector3d(0.2, width, std::max(height_m, 0.01));
-  b.world_from_base = yaw_at(centre, std::atan2(dir.y(), dir.x()));
+  b.world_from_base = yaw_at(centre, yaw);
   return b;
 }
 

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <set>
 
 namespace bml::scenes {
@@ -50,9 +52,19 @@ std::string mesh_geom(const Occluder& o, const std::string& asset) {
   return fmt::format("type=\"mesh\" mesh=\"{}\"", asset);
 }
 
+// MuJoCo's custom height field file: int32 rows, int32 columns, then float32 heights row by row
+// (row 0 at y = -extent); MuJoCo normalises them to [0, 1] and scales by the size's elevation.
+std::string hfield_file(const Terrain& t) {
+  const int32_t n[2] = {t.samples(), t.samples()};
+  std::string bytes(reinterpret_cast<const char*>(n), sizeof n);
+  bytes.append(reinterpret_cast<const char*>(t.heights().data()), t.heights().size() * sizeof(float));
+  return bytes;
+}
+
 }  // namespace
 
-std::string scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
+MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
+  MjcfScene scene;
   std::string xml = fmt::format("<mujoco model=\"bml_scene\">\n  <option timestep=\"{:.6g}\" gravity=\"0 0 -9.81\"/>\n",
                                 o.timestep_s);
   // Mesh occluders' collision hulls as inline mesh assets.
@@ -65,8 +77,26 @@ std::string scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
     assets.back() = '"';
     assets += "/>\n";
   }
+  // The terrain's height field, its lowest sample at the geom's z. A box on a height field makes
+  // many more contacts than on a plane: room for them.
+  const Terrain& terrain = layout.terrain;
+  double low = 0;
+  if (!terrain.flat()) {
+    const auto dynamic = std::count_if(layout.occluders.begin(), layout.occluders.end(),
+                                       [](const Occluder& b) { return b.dynamic; });
+    const long contacts = 100 + 64 * static_cast<long>(dynamic);
+    xml += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\"/>\n", contacts, 6 * contacts);
+    const auto [lo, hi] = std::minmax_element(terrain.heights().begin(), terrain.heights().end());
+    low = *lo;
+    scene.files["terrain.hfield"] = hfield_file(terrain);
+    assets += fmt::format("    <hfield name=\"terrain\" file=\"terrain.hfield\" size=\"{:.9g} {:.9g} {:.9g} 1\"/>\n",
+                          terrain.extent(), terrain.extent(), std::max(1e-3, double(*hi) - double(*lo)));
+  }
   if (!assets.empty()) xml += "  <asset>\n" + assets + "  </asset>\n";
-  xml += "  <worldbody>\n    <geom name=\"ground\" type=\"plane\" size=\"200 200 0.1\"/>\n";
+  xml += terrain.flat() ? "  <worldbody>\n    <geom name=\"ground\" type=\"plane\" size=\"200 200 0.1\"/>\n"
+                        : fmt::format("  <worldbody>\n    <geom name=\"ground\" type=\"hfield\" hfield=\"terrain\" "
+                                      "pos=\"0 0 {:.9g}\"/>\n",
+                                      low);
   // Static occluders are world geoms, dynamic ones free bodies. Box bodies sit at the box centre
   // (MuJoCo box sizes are half extents, centred), mesh bodies at the base frame.
   for (const auto& b : layout.occluders) {
@@ -87,12 +117,14 @@ std::string scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
   }
   // The subject's kinematic proxy (capsule centre at half height), moved with the pelvis by the simulator.
   const Eigen::Vector3d p = layout.world_from_body.translation();
+  const double proxy_z = terrain.height(p.x(), p.y()) + o.subject_height_m / 2;
   xml += fmt::format(
       "    <body name=\"subject_proxy\" mocap=\"true\" pos=\"{:.9g} {:.9g} {:.9g}\">\n"
       "      <geom type=\"capsule\" size=\"0.2\" fromto=\"0 0 -{:.6g} 0 0 {:.6g}\"/>\n    </body>\n",
-      p.x(), p.y(), o.subject_height_m / 2, o.subject_height_m / 2 - 0.2, o.subject_height_m / 2 - 0.2);
+      p.x(), p.y(), proxy_z, o.subject_height_m / 2 - 0.2, o.subject_height_m / 2 - 0.2);
   xml += "  </worldbody>\n</mujoco>\n";
-  return xml;
+  scene.xml = std::move(xml);
+  return scene;
 }
 
 }  // namespace bml::scenes

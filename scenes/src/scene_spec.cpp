@@ -1,5 +1,9 @@
 #include "bml/scenes/scene_spec.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
+
 #include "bml/core/error.hpp"
 #include "bml/scenes/mesh_asset.hpp"
 
@@ -24,6 +28,24 @@ void validate(const SceneSpec& s) {
   if (!s.subject.part_reflectivity.empty() && s.subject.part_reflectivity.size() != 24)
     fail("subject.part_reflectivity: expected 24 values (one per SMPL body part), got " +
          std::to_string(s.subject.part_reflectivity.size()));
+  // A terrain grid must hold the subject's area, the clutter and the explicit occluders: MuJoCo's
+  // height field ends at its border.
+  const auto& g = s.ground;
+  if (g.kind != "plane") {
+    const auto need = [&](double reach, const std::string& what) {
+      if (reach > g.extent_m)
+        fail(fmt::format("ground.extent_m: {} reaches {:.1f} m from the sensor, beyond the terrain grid's {:.1f} m",
+                         what, reach, g.extent_m));
+    };
+    if (2 * g.extent_m / g.cell_m > 4000) fail("ground.cell_m: more than 4000 x 4000 terrain cells");
+    if (g.kind == "heightfield" && g.cell_m > 0.3 * g.wavelength_m / 2)
+      fail("ground.cell_m: above half the shortest bump wavelength (0.3 x wavelength_m)");
+    need(s.subject.max_distance_m + 5.0, "subject.max_distance_m plus the subject's walking area");
+    if (s.clutter.count > 0) need(s.clutter.max_radius_m + s.clutter.max_size_m, "clutter.max_radius_m");
+    for (size_t i = 0; i < s.occluders.size(); ++i)
+      need(std::hypot(s.occluders[i].position_m[0], s.occluders[i].position_m[1]),
+           "occluders." + std::to_string(i) + ".position_m");
+  }
   if (s.subject.motion == "bvh" && s.subject.motion_file.empty())
     fail("subject.motion_file: needed for motion: bvh");
 }

@@ -1,6 +1,7 @@
 #include "bml/sim/world.hpp"
 
 #include <mujoco/mujoco.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <bml/bodies/frames.hpp>
@@ -8,10 +9,20 @@
 #include <bml/scenes/primitives.hpp>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 
 #include "bml/core/error.hpp"
 
 namespace bml::sim {
+
+namespace {
+
+// MuJoCo's warnings go to the log, not to MUJOCO_LOG.TXT in the working directory.
+void log_mujoco_warning(const char* message) {
+  spdlog::warn("mujoco: {}", message);
+}
+
+}  // namespace
 
 // MuJoCo model and data, loaded from the layout's MJCF through a virtual file system.
 struct World::Physics {
@@ -20,14 +31,19 @@ struct World::Physics {
   int proxy_mocap = -1;
   std::vector<int> occluder_body;  // MuJoCo body id per dynamic layout box
 
-  explicit Physics(const std::string& xml) {
+  explicit Physics(const scenes::MjcfScene& scene) {
+    static std::once_flag hook;
+    std::call_once(hook, [] { mju_user_warning = log_mujoco_warning; });
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
-    const int size = static_cast<int>(xml.size());
-    if (mj_makeEmptyFileVFS(vfs.get(), "scene.xml", size) != 0)
-      throw RuntimeError("mujoco: cannot create VFS file");
-    const int idx = mj_findFileVFS(vfs.get(), "scene.xml");
-    std::memcpy(vfs->filedata[idx], xml.data(), xml.size());
+    // The XML and the files it names, in memory.
+    auto add = [&](const std::string& name, const std::string& bytes) {
+      if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(bytes.size())) != 0)
+        throw RuntimeError("mujoco: cannot create VFS file " + name);
+      std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), name.c_str())], bytes.data(), bytes.size());
+    };
+    add("scene.xml", scene.xml);
+    for (const auto& [name, bytes] : scene.files) add(name, bytes);
     char error[1024] = {0};
     model = mj_loadXML("scene.xml", vfs.get(), error, sizeof error);
     mj_deleteVFS(vfs.get());
@@ -63,7 +79,7 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
              double subject_reflectivity)
     : layout_(layout),
       body_(std::move(body)),
-      motion_(std::move(motion)),
+      motion_(scenes::on_terrain(motion, layout.terrain, layout.world_from_body)),
       skinner_(body_->skinner(layout.beta)),
       full_(std::make_unique<sensors::RayCaster>()),
       subject_(std::make_unique<sensors::RayCaster>()) {
@@ -75,7 +91,7 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
   // Ground and occluders: static meshes, or rigid instances for physics-driven occluders.
   sensors::SurfaceLabels ground{
       sensors::SemanticClass::Ground, -1, static_cast<float>(ground_reflectivity), {}, {}};
-  full_->add_static_mesh(scenes::ground_mesh(250.0, 10), ground);
+  full_->add_static_mesh(layout_.terrain.mesh(), ground);
   int instance = 1;
   for (size_t i = 0; i < layout_.occluders.size(); ++i) {
     const auto& b = layout_.occluders[i];
@@ -208,6 +224,7 @@ void World::pose(double t, const sensors::Slice* slice) {
     double* m = physics_->data->mocap_pos + 3 * physics_->proxy_mocap;
     m[0] = pelvis.x();
     m[1] = pelvis.y();
+    m[2] = layout_.terrain.height(pelvis.x(), pelvis.y()) + scenes::MjcfSceneOptions{}.subject_height_m / 2;
   }
   place_rigid(t);
 }

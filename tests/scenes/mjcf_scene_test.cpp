@@ -11,11 +11,15 @@
 
 namespace {
 
-mjModel* load(const std::string& xml, std::string& error) {
+mjModel* load(const bml::scenes::MjcfScene& scene, std::string& error) {
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
-  mj_makeEmptyFileVFS(vfs.get(), "s.xml", static_cast<int>(xml.size()));
-  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "s.xml")], xml.data(), xml.size());
+  auto add = [&](const std::string& name, const std::string& bytes) {
+    mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(bytes.size()));
+    std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), name.c_str())], bytes.data(), bytes.size());
+  };
+  add("s.xml", scene.xml);
+  for (const auto& [name, bytes] : scene.files) add(name, bytes);
   char err[1000] = {0};
   mjModel* m = mj_loadXML("s.xml", vfs.get(), err, sizeof err);
   mj_deleteVFS(vfs.get());
@@ -87,6 +91,51 @@ TEST(MjcfScene, MeshOccludersCollideThroughTheirHull) {
   for (size_t k = 0; k < layout.occluders[0].mesh->vertex_count(); ++k)
     lowest = std::min(lowest, (q * Eigen::Vector3f::Map(&layout.occluders[0].mesh->vertices[3 * k]).cast<double>() + x).z());
   EXPECT_NEAR(lowest, 0.0, 0.02);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// Boxes dropped on uneven ground come to rest on the height field where the rays see the
+// terrain (their lowest corner on it): row and column order, scale and offset of MuJoCo's height field match Terrain.
+TEST(MjcfScene, BoxesRestOnTheTerrainsHeightField) {
+  bml::scenes::SceneSpec s;
+  s.ground.kind = "heightfield";
+  s.ground.amplitude_m = 1.0;
+  s.ground.wavelength_m = 30;
+  s.ground.slope_deg = 3;
+  s.ground.slope_azimuth_deg = 70;
+  s.clutter.count = 12;
+  s.clutter.dynamic_fraction = 1.0;
+  s.clutter.min_size_m = 0.3;
+  s.clutter.max_size_m = 0.6;
+  bml::scenes::validate(s);
+  const auto layout = bml::scenes::sample_layout(s, bml::sensors::SensorSpec{}, 3, 0);
+  std::string error;
+  mjModel* m = load(bml::scenes::scene_mjcf(layout), error);
+  ASSERT_NE(m, nullptr) << error;
+  EXPECT_EQ(m->nhfield, 1);
+  mjData* d = mj_makeData(m);
+  for (int i = 0; i < 2000; ++i) mj_step(m, d);
+  double spread = 0;
+  for (const auto& o : layout.occluders) {
+    const int body = mj_name2id(m, mjOBJ_BODY, o.name.c_str());
+    ASSERT_GE(body, 0);
+    // However it tumbled, its lowest corner touches the ground and none is below it.
+    const Eigen::Quaterniond q(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2],
+                               d->xquat[4 * body + 3]);
+    const Eigen::Vector3d centre(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
+    double clearance = INFINITY;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d corner =
+          centre + q * Eigen::Vector3d((k & 1 ? 0.5 : -0.5) * o.size.x(), (k & 2 ? 0.5 : -0.5) * o.size.y(),
+                                       (k & 4 ? 0.5 : -0.5) * o.size.z());
+      clearance = std::min(clearance, corner.z() - layout.terrain.height(corner.x(), corner.y()));
+    }
+    EXPECT_NEAR(clearance, 0.0, 0.03) << o.name << " at " << centre.transpose();
+    const double ground = layout.terrain.height(centre.x(), centre.y());
+    spread = std::max(spread, std::abs(ground));
+  }
+  EXPECT_GT(spread, 0.5);  // the boxes landed at clearly different heights
   mj_deleteData(d);
   mj_deleteModel(m);
 }

@@ -201,4 +201,57 @@ TEST(Generator, DroppedFramesStayFlaggedAndEmpty) {
   EXPECT_LT(n, 12);
 }
 
+// On a hillside with bumps the scan's ground returns lie on the terrain, and the subject walks
+// on it: lifted by the ground under its root, its lowest foot joint stays within a few
+// centimetres of the ground under it (an uphill foot sinks by about half a stride times the
+// gradient: the kinematic subject does not bend its legs to the slope).
+TEST(Generator, ScanAndSubjectStandOnUnevenGround) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 1;
+  c.dataset.frames = 6;
+  c.sensor.model = "os1-64";
+  c.sensor.noise.enabled = false;
+  c.scene.ground.kind = "heightfield";
+  c.scene.ground.slope_deg = 8;
+  c.scene.ground.slope_azimuth_deg = 40;
+  c.scene.ground.amplitude_m = 0.4;
+  c.scene.ground.wavelength_m = 6;
+  c.scene.ground.extent_m = 50;
+  c.scene.subject.min_distance_m = c.scene.subject.max_distance_m = 7;
+  ASSERT_TRUE(bml::sim::generate(c, options(dir / "h")).complete);
+  const auto layout = bml::scenes::sample_layout(c.scene, c.sensor, c.dataset.seed, 0);
+  ASSERT_FALSE(layout.terrain.flat());
+  const fs::path seq = dir / "h" / "seq_000000";
+  const auto motion = bml::npy::load_npz(seq / "motion.npz");
+  const auto m = motion.at("world_from_sensor").as_double();
+  Eigen::Matrix4d world_from_sensor;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) world_from_sensor(r, k) = m[static_cast<size_t>(4 * r + k)];
+  const auto frame = bml::dataset::read_pcd(seq / "frames" / "000000.pcd");
+  int ground = 0;
+  double worst = 0, spread_lo = INFINITY, spread_hi = -INFINITY;
+  for (size_t i = 0; i < frame.size(); ++i) {
+    if (frame.label[i] != static_cast<uint8_t>(bml::dataset::Label::kGround)) continue;
+    const Eigen::Vector4d p = world_from_sensor * Eigen::Vector4d(frame.x[i], frame.y[i], frame.z[i], 1);
+    const double h = layout.terrain.height(p.x(), p.y());
+    worst = std::max(worst, std::abs(p.z() - h));
+    spread_lo = std::min(spread_lo, h), spread_hi = std::max(spread_hi, h);
+    ++ground;
+  }
+  EXPECT_GT(ground, 5000);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(spread_hi - spread_lo, 1.0);  // the scan saw the ground rise and fall
+  const auto joints = motion.at("joints_world").as_double();
+  for (size_t f = 0; f < 6; ++f) {
+    double clearance = INFINITY;
+    for (size_t k : {7, 8, 10, 11}) {  // ankles and feet
+      const double* p = &joints[(f * 24 + k) * 3];
+      clearance = std::min(clearance, p[2] - layout.terrain.height(p[0], p[1]));
+    }
+    EXPECT_GT(clearance, -0.06) << "frame " << f;
+    EXPECT_LT(clearance, 0.2) << "frame " << f;
+  }
+}
+
 }  // namespace

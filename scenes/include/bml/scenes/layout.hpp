@@ -5,6 +5,7 @@
 // contents of the mesh files the spec names.
 #include <Eigen/Geometry>
 #include <bml/scenes/scene_spec.hpp>
+#include <bml/scenes/terrain.hpp>
 #include <bml/sensors/sensor_spec.hpp>
 #include <bml/sensors/triangle_mesh.hpp>
 #include <cstdint>
@@ -26,8 +27,10 @@ struct Occluder {
 };
 
 struct Layout {
+  Terrain terrain;  // sensor, occluders and the subject's motion stand on it
   Eigen::Isometry3d world_from_sensor = Eigen::Isometry3d::Identity();
-  // Subject placement: world_from_body = translation * yaw * body_to_world().
+  // Subject placement: world_from_body = translation * yaw * body_to_world(), at z = 0 (the
+  // motion carries the ground's height: on_terrain()).
   Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
   Eigen::VectorXd beta;
   std::vector<double> part_reflectivity;  // the subject's, per SMPL body part (24)

@@ -2,8 +2,10 @@
 // The MuJoCo model of a layout: ground plane, static occluders as fixed
 // bodies, dynamic ones as free bodies, and the subject's kinematic proxy (a
 // mocap capsule that the simulator moves with the pelvis). Mesh occluders
-// collide through the convex hull of their support points.
+// collide through the convex hull of their support points; a non-flat ground is
+// a height field of the terrain's grid.
 #include <bml/scenes/layout.hpp>
+#include <map>
 #include <string>
 
 namespace bml::scenes {
@@ -15,6 +17,13 @@ struct MjcfSceneOptions {
   double subject_height_m = 1.7;
 };
 
-std::string scene_mjcf(const Layout& layout, const MjcfSceneOptions& options = {});
+// The model's XML and the files it names (the height field in MuJoCo's binary format), to be
+// loaded together through a virtual file system.
+struct MjcfScene {
+  std::string xml;
+  std::map<std::string, std::string> files;
+};
+
+MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& options = {});
 
 }  // namespace bml::scenes

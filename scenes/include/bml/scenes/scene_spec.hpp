@@ -17,7 +17,7 @@ struct OccluderSpec {
   cfg::FilePath mesh_file;
   double scale = 1.0;
   std::string up_axis = "z";
-  std::vector<double> position_m = {5.0, 0.0, 0.0};  // centre of the base
+  std::vector<double> position_m = {5.0, 0.0, 0.0};  // centre of the base; z above the ground
   double yaw_deg = 0.0;
   double reflectivity = 0.3;
   bool dynamic = false;  // a free rigid body stepped by MuJoCo physics
@@ -29,7 +29,7 @@ struct OccluderSpec {
     v.field("mesh_file", mesh_file, cfg::doc("mesh for kind: mesh (OBJ, PLY, glTF/GLB, FBX, STL)").existing());
     v.field("scale", scale, cfg::doc("mesh units to metres (kind: mesh)").range(1e-6, 1e6));
     v.field("up_axis", up_axis, cfg::doc("the mesh's up axis; y for glTF and most exports").one_of({"z", "y"}));
-    v.field("position_m", position_m, cfg::doc("centre of the base x, y, z").in("m"));
+    v.field("position_m", position_m, cfg::doc("centre of the base x, y, and z above the ground").in("m"));
     v.field("yaw_deg", yaw_deg, cfg::doc("rotation about Z").in("deg"));
     v.field("reflectivity", reflectivity, cfg::doc("Lambertian reflectivity").range(0, 1));
     v.field("dynamic", dynamic, cfg::doc("free rigid body moved by MuJoCo physics"));
@@ -126,6 +126,33 @@ struct OcclusionSpec {
   }
 };
 
+// The ground: a plane, a slope, or uneven terrain (smooth random bumps on an optional slope),
+// fine-gridded within `extent_m` of the origin and flat (or the slope's plane) beyond.
+struct GroundSpec {
+  std::string kind = "plane";
+  double slope_deg = 0.0;
+  double slope_azimuth_deg = 0.0;  // direction of steepest ascent, from +X towards +Y
+  double amplitude_m = 0.3;        // heightfield: bumps stay within +-amplitude
+  double wavelength_m = 8.0;       // heightfield: longest wavelength of the bumps
+  double extent_m = 60.0;          // half-width of the terrain grid (slope and heightfield)
+  double cell_m = 0.5;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("kind", kind, cfg::doc("ground shape").one_of({"plane", "slope", "heightfield"}));
+    v.field("slope_deg", slope_deg, cfg::doc("inclination (slope, heightfield)").in("deg").range(0, 30));
+    v.field("slope_azimuth_deg", slope_azimuth_deg,
+            cfg::doc("direction the ground rises towards, from +X towards +Y").in("deg"));
+    v.field("amplitude_m", amplitude_m, cfg::doc("heightfield: largest bump height").in("m").range(0, 5));
+    v.field("wavelength_m", wavelength_m, cfg::doc("heightfield: longest bump wavelength").in("m").range(0.5, 1000));
+    v.field("extent_m", extent_m,
+            cfg::doc("half-width of the terrain grid around the sensor; physics bodies must stay inside")
+                .in("m")
+                .range(5, 500));
+    v.field("cell_m", cell_m, cfg::doc("terrain grid cell").in("m").range(0.05, 10));
+  }
+};
+
 struct DropSpec {
   double probability = 0.0;
   double mean_burst = 1.0;
@@ -138,6 +165,7 @@ struct DropSpec {
 };
 
 struct SceneSpec {
+  GroundSpec ground;
   std::vector<OccluderSpec> occluders;
   ClutterSpec clutter;
   SubjectSpec subject;
@@ -149,6 +177,7 @@ struct SceneSpec {
 
   template <class V>
   void visit(V& v) {
+    v.section("ground", ground, "ground shape");
     v.list("occluders", occluders, "explicit occluders");
     v.section("clutter", clutter, "random boxes");
     v.section("subject", subject, "the captured person");
