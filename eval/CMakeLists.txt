@@ -12,6 +12,7 @@ bml_add_module(eval
     src/stage_train.cpp
     src/stage_evaluate.cpp
     src/evaluate_dataset.cpp
+    src/vertex_error.cpp
     src/sweep.cpp
     src/stage_sweep.cpp
     src/stage_report.cpp

@@ -39,6 +39,12 @@ void setup(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--bootstrap", o->metrics.bootstrap_samples, "Bootstrap resamples (0 = none)")
       ->capture_default_str();
+  cmd->add_option("--body", o->metrics.body,
+                  "Body model of MPVPE's meshes: open, an SMPL .npz or a MakeHuman folder (default: the dataset's "
+                  "subject body, or open)");
+  cmd->add_option("--betas", o->metrics.betas, "Shape of the predicted mesh for MPVPE: gt (pose only) or pred")
+      ->check(CLI::IsMember({"gt", "pred"}))
+      ->capture_default_str();
   cmd->callback([o] {
     if (!o->data.empty()) {
       const auto e = bml::eval::evaluate_dataset(o->pred, o->data, o->split, o->metrics);

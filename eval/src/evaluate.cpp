@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bml/core/error.hpp"
+#include "vertex_error.hpp"
 
 namespace bml::eval {
 
@@ -25,7 +26,11 @@ MetricReport evaluate_npz(const std::filesystem::path& pred, const std::filesyst
   if (p.rows() != g.rows())
     throw InputError(pred.string() + ": joints: " + std::to_string(p.rows()) + " frames, but " + gt.string() +
                      " has " + std::to_string(g.rows()));
-  return evaluate_joints(p, g, options);
+  MetricReport r = evaluate_joints(p, g, options);
+  // MPVPE when both sides carry poses.
+  const auto pp = load_npz_poses(pred, p.rows()), gp = load_npz_poses(gt, g.rows());
+  if (pp && gp) r.mpvpe_mm = vertex_errors_mm(*pp, *gp, options, "open").mean();
+  return r;
 }
 
 std::string metrics_json(const MetricReport& r, const MetricOptions& o) {
@@ -36,13 +41,16 @@ std::string metrics_json(const MetricReport& r, const MetricOptions& o) {
                    {"pck_thresholds", o.pck_thresholds},
                    {"torso_m", kTorsoLength},
                    {"accel_mode", "lidarcap"},
-                   {"bootstrap_samples", o.bootstrap_samples}};
+                   {"bootstrap_samples", o.bootstrap_samples},
+                   {"mpvpe_body", o.body.empty() ? "default" : o.body},
+                   {"mpvpe_betas", o.betas}};
   j["frames"] = r.frames;
   j["joints"] = r.joints;
   j["mpjpe_mm"] = r.mpjpe_mm;
   j["mpjpe_ci95_mm"] = {r.mpjpe_ci.low, r.mpjpe_ci.high};
   j["pa_mpjpe_mm"] = r.pa_mpjpe_mm;
   j["pa_mpjpe_ci95_mm"] = {r.pa_mpjpe_ci.low, r.pa_mpjpe_ci.high};
+  j["mpvpe_mm"] = r.mpvpe_mm >= 0 ? nlohmann::json(r.mpvpe_mm) : nlohmann::json();
   for (size_t i = 0; i < r.pck.size(); ++i) j[fmt::format("pck@{}", o.pck_thresholds[i])] = r.pck[i];
   j["accel_mm_frame2"] = r.accel_mm_frame2;
   j["accel_m_s2"] = r.accel_m_s2;
@@ -59,6 +67,7 @@ std::string metrics_text(const MetricReport& r, const MetricOptions& o) {
                    r.mpjpe_ci.high);
   s += fmt::format("PA-MPJPE   {:8.2f} mm  (95% CI {:.2f}-{:.2f})\n", r.pa_mpjpe_mm, r.pa_mpjpe_ci.low,
                    r.pa_mpjpe_ci.high);
+  if (r.mpvpe_mm >= 0) s += fmt::format("MPVPE      {:8.2f} mm  (pose only, {} betas)\n", r.mpvpe_mm, o.betas);
   for (size_t i = 0; i < r.pck.size(); ++i)
     s += fmt::format("PCK@{:<6} {:8.3f}\n", o.pck_thresholds[i], r.pck[i]);
   s += fmt::format("Accel      {:8.2f} mm/frame^2  ({:.3f} m/s^2 at {} fps)\n", r.accel_mm_frame2,

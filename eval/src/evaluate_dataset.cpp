@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bml/eval/evaluate.hpp"
+#include "vertex_error.hpp"
 
 namespace bml::eval {
 namespace fs = std::filesystem;
@@ -70,6 +71,11 @@ DatasetEvaluation evaluate_dataset(const fs::path& pred_dir, const fs::path& dat
   std::vector<JointSequence> preds, gts, baseline;
   std::vector<double> occlusion;
   DatasetEvaluation e;
+  // MPVPE over every frame, while every sequence has poses on both sides.
+  const std::string body = dataset_body(data);
+  double vertex_sum = 0;
+  long vertex_frames = 0;
+  bool vertices = true;
   for (const auto& name : names) {
     const fs::path pf = pred_dir / (name + ".npz");
     if (!fs::exists(pf)) throw InputError(pf.string() + ": no prediction for " + name);
@@ -87,12 +93,21 @@ DatasetEvaluation evaluate_dataset(const fs::path& pred_dir, const fs::path& dat
     MetricOptions quick = options;
     quick.bootstrap_samples = 0;
     e.per_sequence_mpjpe_mm.emplace_back(name, evaluate_joints(p, g, quick).mpjpe_mm);
+    if (vertices) {
+      const auto pp = load_npz_poses(pf, p.rows()), gp = load_npz_poses(data / name / "motion.npz", g.rows());
+      vertices = pp && gp;
+      if (vertices) {
+        vertex_sum += vertex_errors_mm(*pp, *gp, options, body).sum();
+        vertex_frames += static_cast<long>(g.rows());
+      }
+    }
     preds.push_back(p);
     gts.push_back(g);
     baseline.push_back(b);
   }
   const JointSequence p = stack(preds), g = stack(gts);
   e.all = evaluate_joints(p, g, options);
+  if (vertices && vertex_frames) e.all.mpvpe_mm = vertex_sum / static_cast<double>(vertex_frames);
   e.mean_pose = evaluate_joints(stack(baseline), g, options);
   e.frames = static_cast<long>(p.rows());
   // MPJPE per occlusion bin of width 0.1 (frames whose ratio is in (edge - 0.1, edge]).

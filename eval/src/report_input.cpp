@@ -204,7 +204,7 @@ std::vector<double> levels(const Node& n) {
 
 // Where a metric goes in the report: the usual ones first, in this order, then the rest as listed.
 size_t metric_rank(const std::string& key) {
-  static const char* const order[] = {"mpjpe_mm",        "pa_mpjpe_mm", "pck_",
+  static const char* const order[] = {"mpjpe_mm",        "pa_mpjpe_mm", "mpvpe_mm", "pck_",
                                       "accel_mm_frame2", "accel_m_s2",  "jitter"};
   for (size_t i = 0; i < sizeof(order) / sizeof(order[0]); ++i) {
     const std::string o = order[i];

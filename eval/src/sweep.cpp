@@ -67,7 +67,8 @@ json metrics_row(const MetricReport& m, const MetricOptions& o) {
          {"pa_mpjpe_mm", m.pa_mpjpe_mm},
          {"accel_mm_frame2", m.accel_mm_frame2},
          {"accel_m_s2", m.accel_m_s2},
-         {"jitter", m.jitter}};
+         {"jitter", m.jitter},
+         {"mpvpe_mm", m.mpvpe_mm >= 0 ? json(m.mpvpe_mm) : json()}};
   for (size_t k = 0; k < o.pck_thresholds.size() && k < m.pck.size(); ++k)
     j[fmt::format("pck_{:g}", o.pck_thresholds[k])] = m.pck[k];
   return j;
@@ -78,7 +79,8 @@ json metric_labels(const MetricOptions& o) {
          {"pa_mpjpe_mm", "PA-MPJPE (mm)"},
          {"accel_mm_frame2", "accel error (mm/frame^2)"},
          {"accel_m_s2", "accel error (m/s^2)"},
-         {"jitter", "jitter (m/s^3)"}};
+         {"jitter", "jitter (m/s^3)"},
+         {"mpvpe_mm", "MPVPE (mm)"}};
   for (double t : o.pck_thresholds) j[fmt::format("pck_{:g}", t)] = fmt::format("PCK@{:g}", t);
   return j;
 }

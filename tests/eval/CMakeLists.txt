@@ -3,7 +3,7 @@ bml_add_test(cli_test.cpp LIBS bml::core nlohmann_json::nlohmann_json LABELS int
 add_dependencies(eval_cli_test bmlicap)
 bml_add_test(pipeline_test.cpp LIBS bml::eval LABELS integration)
 bml_add_test(metrics_test.cpp LIBS bml::eval)
-bml_add_test(evaluate_test.cpp LIBS bml::eval bml::core LABELS unit)
+bml_add_test(evaluate_test.cpp LIBS bml::eval bml::bodies bml::core LABELS unit)
 bml_add_test(report_test.cpp LIBS bml::eval bml::core nlohmann_json::nlohmann_json LABELS unit)
 bml_add_test(report_cli_test.cpp LIBS bml::eval bml::core nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(eval_report_cli_test bmlicap)

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
+#include "bml/bodies/body_model.hpp"
 #include "bml/core/error.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/testsupport/shared_data.hpp"
@@ -30,6 +34,44 @@ TEST(Evaluate, ScoresNpzFilesAndWritesJson) {
   EXPECT_NEAR(j["mpjpe_mm"].get<double>(), 1.0, 1e-9);
   EXPECT_EQ(j["switches"]["root_align"], "joint0");
   EXPECT_EQ(j["per_joint_mm"].size(), 24u);
+}
+
+// MPVPE of a root turned by 90 degrees about the body's up axis against the rest pose: every vertex
+// turns rigidly about the pelvis joint, |(R - I)(v - j0)| on average. Joints-only files have none.
+TEST(Evaluate, MpvpeComparesTheMeshesOfBothPoses) {
+  const auto dir = bml::test::scratch_dir();
+  write_joints(dir / "gt.npz", 3, 0.0);
+  write_joints(dir / "joints_only.npz", 3, 0.0);
+  auto add_poses = [&](const std::string& name, double yaw) {
+    std::vector<double> poses(3 * 72, 0.0);
+    for (int f = 0; f < 3; ++f) poses[static_cast<size_t>(f) * 72 + 1] = yaw;
+    auto a = bml::npy::load_npz(dir / name);
+    a["poses"] = bml::npy::Array::from_double({3, 72}, poses);
+    a["betas"] = bml::npy::Array::from_double({10}, std::vector<double>(10, 0.0));
+    bml::npy::save_npz(dir / name, a);
+  };
+  add_poses("gt.npz", 0.0);
+  std::filesystem::copy_file(dir / "gt.npz", dir / "pred.npz");
+  add_poses("pred.npz", M_PI / 2);
+  bml::eval::MetricOptions o;
+  o.bootstrap_samples = 0;
+  const auto body = bml::bodies::load_body("open");
+  const bml::bodies::Vertices v = body->rest_vertices(Eigen::VectorXd::Zero(10));
+  const Eigen::RowVector3d j0 = body->rest_joints(Eigen::VectorXd::Zero(10)).row(0);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  double expect = 0;
+  for (Eigen::Index i = 0; i < v.rows(); ++i)
+    expect += 1000.0 * ((turn - Eigen::Matrix3d::Identity()) * (v.row(i) - j0).transpose()).norm() / v.rows();
+  const auto r = bml::eval::evaluate_npz(dir / "pred.npz", dir / "gt.npz", o);
+  EXPECT_NEAR(r.mpvpe_mm, expect, 1e-6);
+  EXPECT_GT(r.mpvpe_mm, 100.0);
+  EXPECT_NEAR(bml::eval::evaluate_npz(dir / "gt.npz", dir / "gt.npz", o).mpvpe_mm, 0.0, 1e-12);
+  EXPECT_LT(bml::eval::evaluate_npz(dir / "joints_only.npz", dir / "gt.npz", o).mpvpe_mm, 0.0);
+  const auto j = nlohmann::json::parse(bml::eval::metrics_json(r, o));
+  EXPECT_NEAR(j["mpvpe_mm"].get<double>(), expect, 1e-6);
+  EXPECT_TRUE(nlohmann::json::parse(bml::eval::metrics_json(
+                  bml::eval::evaluate_npz(dir / "joints_only.npz", dir / "gt.npz", o), o))["mpvpe_mm"]
+                  .is_null());
 }
 
 TEST(Evaluate, RefusesMismatchedOrMalformedFiles) {

@@ -91,6 +91,14 @@ TEST(OcclusionSweep, ScoresEveryModelAndTheReferenceInEveryCell) {
     EXPECT_GT(mpjpe, 1.0) << row.dump();
     EXPECT_LT(mpjpe, 2000.0) << row.dump();
     EXPECT_TRUE(row.at("metrics").contains("pck_0.5"));
+    // MPVPE for the models (their poses through the dataset's body), none for the joints-only reference.
+    const json& mpvpe = row.at("metrics").at("mpvpe_mm");
+    if (row.at("model") == "mean-pose") {
+      EXPECT_TRUE(mpvpe.is_null()) << row.dump();
+    } else {
+      EXPECT_GT(mpvpe.get<double>(), 1.0) << row.dump();
+      EXPECT_LT(mpvpe.get<double>(), 2000.0) << row.dump();
+    }
   }
 }
 

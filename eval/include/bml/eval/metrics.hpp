@@ -24,6 +24,8 @@ struct MetricOptions {
   std::vector<double> pck_thresholds = {0.3, 0.5};
   int bootstrap_samples = 1000;  // 0 disables confidence intervals
   uint64_t seed = 1;
+  std::string body;         // MPVPE's body model; empty: the dataset's subject body, else "open"
+  std::string betas = "gt";  // shape of the predicted mesh: gt (pose-only MPVPE) or pred
 
   template <class V>
   void visit(V& v) {
@@ -36,6 +38,12 @@ struct MetricOptions {
     v.field("bootstrap_samples", bootstrap_samples,
             cfg::doc("bootstrap resamples for 95 % intervals").range(0, 100000));
     v.field("seed", seed, cfg::doc("seed of the bootstrap"));
+    v.field("body", body,
+            cfg::doc("body model of MPVPE's meshes: 'open', an SMPL .npz or a MakeHuman folder (empty: the "
+                     "dataset's subject body, or 'open')"));
+    v.field("betas", betas,
+            cfg::doc("shape of the predicted mesh for MPVPE: the ground truth's (pose-only) or the prediction's")
+                .one_of({"gt", "pred"}));
   }
 };
 
@@ -71,6 +79,7 @@ struct MetricReport {
   double accel_mm_frame2 = 0, accel_m_s2 = 0;
   double jitter = 0;
   Interval mpjpe_ci, pa_mpjpe_ci;
+  double mpvpe_mm = -1;  // < 0: not scored (no poses on one side)
   Eigen::VectorXd per_joint_mm;
   Eigen::VectorXd per_frame_mm;
 };

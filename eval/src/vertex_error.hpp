@@ -1,0 +1,31 @@
+#pragma once
+// MPVPE's meshes: SMPL-convention poses through a body model at zero translation, so the error
+// is the pose's alone (LiDARCap's MPVPE), with the ground truth's shape unless asked otherwise.
+#include <Eigen/Core>
+#include <bml/eval/metrics.hpp>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace bml::eval {
+
+struct PoseTrack {
+  std::vector<double> poses;  // F x 72 axis-angle, body frame
+  Eigen::VectorXd betas;
+  Eigen::Index frames() const { return static_cast<Eigen::Index>(poses.size() / 72); }
+};
+
+// poses [F, 72] and betas of an SMPL-convention npz; nothing when it has no poses. InputError
+// naming the file for a wrong shape or a frame count other than `frames`.
+std::optional<PoseTrack> load_npz_poses(const std::filesystem::path& file, Eigen::Index frames);
+
+// The subject body a generated dataset was made with (its resolved_config.yaml), else "open".
+std::string dataset_body(const std::filesystem::path& data);
+
+// Per-frame mean distance (mm) between the meshes of pred and gt through the options' body (or
+// `default_body`), both with gt's betas unless options.betas is "pred".
+Eigen::VectorXd vertex_errors_mm(const PoseTrack& pred, const PoseTrack& gt, const MetricOptions& options,
+                                 const std::string& default_body);
+
+}  // namespace bml::eval
