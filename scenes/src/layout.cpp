@@ -80,6 +80,9 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
     b.world_from_base = yaw_at(Eigen::Vector3d(xy.x(), xy.y(), floor + o.position_m[2]), o.yaw_deg * kDeg);
     b.reflectivity = o.reflectivity;
     b.dynamic = o.dynamic;
+    for (size_t k = 0; k + 1 < o.path_m.size(); k += 2) b.path.emplace_back(o.path_m[k], o.path_m[k + 1]);
+    b.speed = o.speed_mps;
+    if (b.kinematic()) b.world_from_base = b.pose_at(0.0, ground);
     l.occluders.push_back(b);
   }
   Stream clutter = rng.child("clutter");
@@ -109,6 +112,23 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
   return l;
 }
 
+Eigen::Isometry3d Occluder::pose_at(double t, const Terrain& terrain) const {
+  if (!kinematic()) return world_from_base;
+  double length = 0;
+  for (size_t k = 0; k + 1 < path.size(); ++k) length += (path[k + 1] - path[k]).norm();
+  // Arc length travelled, folded back and forth over the path.
+  double s = length > 0 ? std::fmod(std::max(0.0, speed * t), 2 * length) : 0.0;
+  const bool back = s > length;
+  if (back) s = 2 * length - s;
+  size_t k = 0;
+  while (k + 2 < path.size() && s > (path[k + 1] - path[k]).norm()) s -= (path[k + 1] - path[k]).norm(), ++k;
+  const Eigen::Vector2d d = path[k + 1] - path[k];
+  const double n = d.norm();
+  const Eigen::Vector2d p = n > 0 ? Eigen::Vector2d(path[k] + d * std::min(1.0, s / n)) : path[k];
+  const double yaw = std::atan2(d.y(), d.x()) + (back ? M_PI : 0.0);
+  return yaw_at(Eigen::Vector3d(p.x(), p.y(), terrain.floor_under(p, size.head<2>() / 2, yaw)), yaw);
+}
+
 Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m) {
   const Eigen::Vector3d sensor = layout.world_from_sensor.translation();
   const Eigen::Vector3d subject = layout.world_from_body.translation();
@@ -129,6 +149,37 @@ Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double heig
   b.size = Eigen::Vector3d(0.2, width, std::max(height_m, 0.01));
   b.world_from_base = yaw_at(centre, yaw);
   return b;
+}
+
+Occluder occluder_passing(const SceneSpec&, const Layout& layout, double width_m) {
+  const Eigen::Vector3d sensor = layout.world_from_sensor.translation();
+  const Eigen::Vector3d subject = layout.world_from_body.translation();
+  Eigen::Vector2d dir = (subject - sensor).head<2>();
+  const double dist = dir.norm();
+  dir /= std::max(dist, 1e-9);
+  const Eigen::Vector2d across(-dir.y(), dir.x());
+  const Eigen::Vector2d centre = subject.head<2>() - std::max(0.5, dist / 3.0) * dir;
+  const double reach = kSubjectArea + 2.0 + width_m / 2;
+  Occluder b;
+  b.name = "occlusion_passing";
+  b.controlled = true;
+  b.reflectivity = 0.35;
+  // Its long side lies along the path: the panel's width crosses the line of sight.
+  b.size = Eigen::Vector3d(std::max(width_m, 0.01), 0.3, 1.9);
+  // It enters the line of sight at once, crosses it, and sweeps the area back and forth.
+  b.path = {centre - (width_m / 2 + 0.5) * across, centre + reach * across, centre - reach * across};
+  b.speed = 1.5;
+  b.world_from_base = b.pose_at(0.0, layout.terrain);
+  return b;
+}
+
+Occluder controlled_occluder(const SceneSpec& scene, const Layout& layout, double size) {
+  return scene.occlusion.mode == "passing" ? occluder_passing(scene, layout, size)
+                                           : occluder_wall(scene, layout, size);
+}
+
+double controlled_size_limit(const SceneSpec& scene) {
+  return scene.occlusion.mode == "passing" ? 2.0 * (kSubjectArea + 2.0) : 2.4;
 }
 
 }  // namespace bml::scenes

@@ -97,7 +97,7 @@ MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
                         : fmt::format("  <worldbody>\n    <geom name=\"ground\" type=\"hfield\" hfield=\"terrain\" "
                                       "pos=\"0 0 {:.9g}\"/>\n",
                                       low);
-  // Static occluders are world geoms, dynamic ones free bodies. Box bodies sit at the box centre
+  // Static occluders are fixed bodies, kinematic ones mocap bodies, dynamic ones free bodies. Box bodies sit at the box centre
   // (MuJoCo box sizes are half extents, centred), mesh bodies at the base frame.
   for (const auto& b : layout.occluders) {
     const Eigen::Vector3d c = b.mesh ? b.world_from_base.translation()
@@ -105,7 +105,11 @@ MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
     const std::string geom = b.mesh ? mesh_geom(b, b.name + "_hull")
                                     : fmt::format("type=\"box\" size=\"{:.9g} {:.9g} {:.9g}\"", b.size.x() / 2,
                                                   b.size.y() / 2, b.size.z() / 2);
-    if (!b.dynamic) {
+    if (b.kinematic()) {
+      xml += fmt::format(
+          "    <body name=\"{}\" mocap=\"true\" pos=\"{:.9g} {:.9g} {:.9g}\" quat=\"{}\">\n      <geom {}/>\n    </body>\n",
+          b.name, c.x(), c.y(), c.z(), quat(b.world_from_base), geom);
+    } else if (!b.dynamic) {
       xml += fmt::format("    <body name=\"{}\" pos=\"{:.9g} {:.9g} {:.9g}\" quat=\"{}\">\n      <geom {}/>\n    </body>\n",
                          b.name, c.x(), c.y(), c.z(), quat(b.world_from_base), geom);
     } else {

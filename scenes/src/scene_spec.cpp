@@ -16,6 +16,10 @@ void validate(const SceneSpec& s) {
     if (o.size_m.size() != 3) fail("occluders." + std::to_string(i) + ".size_m: expected 3 values");
     if (o.position_m.size() != 3) fail("occluders." + std::to_string(i) + ".position_m: expected 3 values");
     if (o.kind == "mesh" && o.mesh_file.empty()) fail("occluders." + std::to_string(i) + ".mesh_file: needed for kind: mesh");
+    if (o.path_m.size() % 2 || o.path_m.size() == 2)
+      fail("occluders." + std::to_string(i) + ".path_m: expected x, y pairs of at least two points");
+    if (!o.path_m.empty() && o.dynamic)
+      fail("occluders." + std::to_string(i) + ": a path and dynamic: true exclude each other");
     // Imported now (and cached), so a bad asset stops the run before anything is written.
     if (o.kind == "mesh") (void)load_mesh_asset({o.mesh_file.resolved, o.scale, o.up_axis});
   }
@@ -42,9 +46,12 @@ void validate(const SceneSpec& s) {
       fail("ground.cell_m: above half the shortest bump wavelength (0.3 x wavelength_m)");
     need(s.subject.max_distance_m + 5.0, "subject.max_distance_m plus the subject's walking area");
     if (s.clutter.count > 0) need(s.clutter.max_radius_m + s.clutter.max_size_m, "clutter.max_radius_m");
-    for (size_t i = 0; i < s.occluders.size(); ++i)
-      need(std::hypot(s.occluders[i].position_m[0], s.occluders[i].position_m[1]),
-           "occluders." + std::to_string(i) + ".position_m");
+    for (size_t i = 0; i < s.occluders.size(); ++i) {
+      const auto& o = s.occluders[i];
+      need(std::hypot(o.position_m[0], o.position_m[1]), "occluders." + std::to_string(i) + ".position_m");
+      for (size_t k = 0; k + 1 < o.path_m.size(); k += 2)
+        need(std::hypot(o.path_m[k], o.path_m[k + 1]), "occluders." + std::to_string(i) + ".path_m");
+    }
   }
   if (s.subject.motion == "bvh" && s.subject.motion_file.empty())
     fail("subject.motion_file: needed for motion: bvh");

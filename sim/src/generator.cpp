@@ -119,11 +119,11 @@ std::vector<double> matrix_values(const Eigen::Isometry3d& t) {
   return v;
 }
 
-// The world for one sequence, with the controlled wall (height > 0) when asked.
+// The world for one sequence, with the controller's occluder (size > 0) when asked.
 std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
                                   const std::shared_ptr<const bodies::BodyModel>& body,
-                                  const bodies::MotionClip& motion, double wall_height) {
-  if (wall_height > 0) layout.occluders.push_back(scenes::occluder_wall(c.scene, layout, wall_height));
+                                  const bodies::MotionClip& motion, double controlled_size) {
+  if (controlled_size > 0) layout.occluders.push_back(scenes::controlled_occluder(c.scene, layout, controlled_size));
   return std::make_unique<World>(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity,
                                  c.scene.subject.reflectivity);
 }
@@ -176,10 +176,10 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   const auto sensor_pose = [&](double) { return layout.world_from_sensor; };
 
   lap.to(tm_.setup);
-  // Controlled occlusion: bisect the wall height until the probed mean hits the target.
+  // Controlled occlusion: bisect the occluder's size until the probed mean hits the target.
   double wall = 0.0, probed = -1.0;
   if (c.scene.occlusion.target >= 0) {
-    double lo = 0.0, hi = 2.4;
+    double lo = 0.0, hi = scenes::controlled_size_limit(c.scene);
     for (int it = 0; it < 10; ++it) {
       const double h = it == 0 ? 0.0 : 0.5 * (lo + hi);
       auto w = make_world(c, layout, body, motion, h);
@@ -325,7 +325,8 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
             {"sensor", model.name},
             {"occlusion_mean", mean_occ},
             {"occlusion_target", c.scene.occlusion.target},
-            {"wall_height_m", wall},
+            {"occlusion_mode", c.scene.occlusion.mode},
+            {c.scene.occlusion.mode == "passing" ? "passing_width_m" : "wall_height_m", wall},
             {"subject_distance_m", layout.subject_distance_m},
             {"files", json::array()}};
   for (const auto& f : files)

@@ -30,6 +30,7 @@ struct World::Physics {
   mjData* data = nullptr;
   int proxy_mocap = -1;
   std::vector<int> occluder_body;  // MuJoCo body id per dynamic layout box
+  std::vector<int> kinematic_mocap;  // MuJoCo mocap id per kinematic layout occluder
 
   explicit Physics(const scenes::MjcfScene& scene) {
     static std::once_flag hook;
@@ -102,7 +103,12 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
         {},
         {}};
     const auto mesh = scenes::occluder_mesh(b);
-    if (!b.dynamic) {
+    if (b.kinematic()) {
+      labels.semantic = sensors::SemanticClass::DynamicOccluder;
+      kinematic_occluders_.emplace_back(i, full_->add_rigid_mesh(mesh, labels, b.world_from_base));
+      const int id = mj_name2id(physics_->model, mjOBJ_BODY, b.name.c_str());
+      physics_->kinematic_mocap.push_back(id >= 0 ? physics_->model->body_mocapid[id] : -1);
+    } else if (!b.dynamic) {
       sensors::TriangleMesh placed = mesh;
       for (size_t k = 0; k < placed.vertex_count(); ++k) {
         const Eigen::Vector3d p =
@@ -235,8 +241,10 @@ void World::place_rigid(double t) {
   for (const auto& [time, p] : pose_cache_)
     if (time == t) poses = &p;
   if (!poses) {
-    while (physics_->data->time + 0.5 * physics_->model->opt.timestep < t)
+    while (physics_->data->time + 0.5 * physics_->model->opt.timestep < t) {
+      move_kinematic(physics_->data->time);
       mj_step(physics_->model, physics_->data);
+    }
     std::vector<Eigen::Isometry3d> p;
     for (size_t k = 0; k < dynamic_occluders_.size(); ++k) {
       const int id = physics_->occluder_body[k];
@@ -254,6 +262,24 @@ void World::place_rigid(double t) {
     poses = &pose_cache_.back().second;
   }
   for (size_t k = 0; k < dynamic_occluders_.size(); ++k) full_->set_pose(dynamic_occluders_[k].second, (*poses)[k]);
+  for (const auto& [index, geometry] : kinematic_occluders_)
+    full_->set_pose(geometry, layout_.occluders[index].pose_at(t, layout_.terrain));
+}
+
+void World::move_kinematic(double t) {
+  // MuJoCo's mocap bodies sit where the MJCF put them: box centre, or a mesh's base.
+  for (size_t k = 0; k < kinematic_occluders_.size(); ++k) {
+    const int m = physics_->kinematic_mocap[k];
+    if (m < 0) continue;
+    const auto& b = layout_.occluders[kinematic_occluders_[k].first];
+    const Eigen::Isometry3d base = b.pose_at(t, layout_.terrain);
+    const Eigen::Vector3d c = b.mesh ? base.translation() : Eigen::Vector3d(base * Eigen::Vector3d(0, 0, b.size.z() / 2));
+    const Eigen::Quaterniond q(base.rotation());
+    double* pos = physics_->data->mocap_pos + 3 * m;
+    double* quat = physics_->data->mocap_quat + 4 * m;
+    for (int d = 0; d < 3; ++d) pos[d] = c[d];
+    quat[0] = q.w(), quat[1] = q.x(), quat[2] = q.y(), quat[3] = q.z();
+  }
 }
 
 }  // namespace bml::sim

@@ -81,4 +81,42 @@ TEST(Primitives, BoxAndGroundMeshes) {
   EXPECT_EQ(ground.triangle_count(), 32u);
 }
 
+// A kinematic occluder runs its path back and forth at its speed, turned along it, on the ground.
+TEST(Layout, KinematicOccluderFollowsItsPathBackAndForth) {
+  bml::scenes::SceneSpec scene;
+  scene.clutter.count = 0;
+  scene.ground.kind = "slope";
+  scene.ground.slope_deg = 5;
+  scene.ground.extent_m = 40;
+  bml::scenes::OccluderSpec van;
+  van.size_m = {4.0, 1.8, 1.6};
+  van.path_m = {0, 10, 10, 10, 10, 20};  // 10 m east, then 10 m north
+  van.speed_mps = 2;
+  scene.occluders = {van};
+  bml::scenes::validate(scene);
+  const auto layout = bml::scenes::sample_layout(scene, bml::sensors::SensorSpec{}, 1, 0);
+  const auto& o = layout.occluders.at(0);
+  ASSERT_TRUE(o.kinematic());
+  const auto at = [&](double t) { return o.pose_at(t, layout.terrain); };
+  EXPECT_TRUE(at(0).isApprox(o.world_from_base));
+  const auto expect = [&](double t, double x, double y, double yaw) {
+    const Eigen::Isometry3d p = at(t);
+    EXPECT_NEAR(p.translation().x(), x, 1e-9) << t;
+    EXPECT_NEAR(p.translation().y(), y, 1e-9) << t;
+    EXPECT_NEAR(std::remainder(std::atan2(p.linear()(1, 0), p.linear()(0, 0)) - yaw, 2 * M_PI), 0.0, 1e-9) << t;
+    EXPECT_NEAR(p.translation().z(), layout.terrain.floor_under({x, y}, {2.0, 0.9}, yaw), 1e-9) << t;
+  };
+  expect(2.5, 5, 10, 0);            // first leg, eastwards
+  expect(7.5, 10, 15, M_PI / 2);    // second leg, northwards
+  expect(12.5, 10, 15, -M_PI / 2);  // on the way back, southwards
+  expect(17.5, 5, 10, M_PI);        // westwards
+  expect(19.5, 1, 10, M_PI);        // nearly back at the start
+  EXPECT_GT(at(7.5).translation().z(), 0.5);  // up the slope, which rises along +X
+  scene.occluders[0].path_m = {1, 2, 3};
+  EXPECT_THROW(bml::scenes::validate(scene), bml::InputError);
+  scene.occluders[0].path_m = {1, 2, 3, 4};
+  scene.occluders[0].dynamic = true;
+  EXPECT_THROW(bml::scenes::validate(scene), bml::InputError);
+}
+
 }  // namespace

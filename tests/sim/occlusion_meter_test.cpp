@@ -66,4 +66,31 @@ TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
   }
 }
 
+// The passing mode hits its target too: a panel crossing the line of sight, its width bisected.
+// Occlusion comes and goes with the panel, rather than holding steady as behind a wall.
+TEST(OcclusionController, PassingPanelReachesTheTargetWithinTolerance) {
+  const auto dir = bml::test::scratch_dir();
+  bml::sim::GeneratorConfig c = bml::test::small_scenario(4, 2, 10, "os1-64");
+  c.dataset.slices = 4;
+  c.sensor.columns = 512;
+  c.scene.clutter.count = 0;
+  c.scene.subject.min_distance_m = 5;
+  c.scene.subject.max_distance_m = 8;
+  c.scene.subject.actions = {"walk"};
+  c.scene.occlusion.target = 0.3;
+  c.scene.occlusion.mode = "passing";
+  c.scene.occlusion.probe_every = 1;
+  bml::sim::GenerateOptions o;
+  o.out = dir / "pass";
+  bml::sim::generate(c, o);
+  for (int s = 0; s < 2; ++s) {
+    const auto m = bml::npy::load_npz(dir / "pass" / bml::sim::sequence_name(s) / "motion.npz");
+    const auto occ = m.at("occlusion").as_double();
+    double mean = 0, lo = 1, hi = 0;
+    for (double v : occ) mean += v / occ.size(), lo = std::min(lo, v), hi = std::max(hi, v);
+    EXPECT_NEAR(mean, 0.3, 0.05) << "sequence " << s;
+    EXPECT_GT(hi - lo, 0.3) << "sequence " << s;
+  }
+}
+
 }  // namespace

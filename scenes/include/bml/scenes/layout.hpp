@@ -24,6 +24,12 @@ struct Occluder {
   double reflectivity = 0.3;
   bool dynamic = false;
   bool controlled = false;  // placed by the occlusion controller
+  // Kinematic occluders (vehicles, passing panels) follow `path` (world xy) at `speed` m/s, back
+  // and forth, turned along it and standing on the ground; world_from_base is their pose at t = 0.
+  std::vector<Eigen::Vector2d> path;
+  double speed = 0.0;
+  bool kinematic() const { return path.size() >= 2; }
+  Eigen::Isometry3d pose_at(double t, const Terrain& terrain) const;
 };
 
 struct Layout {
@@ -44,5 +50,13 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
 
 // The box the occlusion controller sizes: between sensor and subject start, of height `height_m`.
 Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double height_m);
+// The panel of the `passing` mode: 1.9 m tall, `width_m` wide, a third of the way from the subject
+// to the sensor; at t = 0 its leading edge is 0.5 m before the line of sight, it crosses it at
+// 1.5 m/s and then sweeps back and forth across the subject's area.
+Occluder occluder_passing(const SceneSpec& scene, const Layout& layout, double width_m);
+// The controller's occluder of the scene's occlusion mode at size `size` (height or width), and
+// the largest size it searches.
+Occluder controlled_occluder(const SceneSpec& scene, const Layout& layout, double size);
+double controlled_size_limit(const SceneSpec& scene);
 
 }  // namespace bml::scenes

@@ -21,6 +21,8 @@ struct OccluderSpec {
   double yaw_deg = 0.0;
   double reflectivity = 0.3;
   bool dynamic = false;  // a free rigid body stepped by MuJoCo physics
+  std::vector<double> path_m;  // x0, y0, x1, y1, ...: a kinematic occluder's path (vehicle, pedestrian)
+  double speed_mps = 1.4;
 
   template <class V>
   void visit(V& v) {
@@ -33,6 +35,11 @@ struct OccluderSpec {
     v.field("yaw_deg", yaw_deg, cfg::doc("rotation about Z").in("deg"));
     v.field("reflectivity", reflectivity, cfg::doc("Lambertian reflectivity").range(0, 1));
     v.field("dynamic", dynamic, cfg::doc("free rigid body moved by MuJoCo physics"));
+    v.field("path_m", path_m,
+            cfg::doc("x0, y0, x1, y1, ...: moves along these world points, back and forth, turned along them "
+                     "(kinematic; empty: stands at position_m)")
+                .in("m"));
+    v.field("speed_mps", speed_mps, cfg::doc("speed along path_m").in("m/s").range(0.01, 100));
   }
 };
 
@@ -121,7 +128,10 @@ struct OcclusionSpec {
     v.field("target", target,
             cfg::doc("target mean occlusion ratio in [0, 0.9]; negative = off").range(-1, 0.9));
     v.field("tolerance", tolerance, cfg::doc("accepted distance to the target").range(0.001, 0.5));
-    v.field("mode", mode, cfg::doc("occluder the controller sizes").one_of({"lower_body_wall"}));
+    v.field("mode", mode,
+            cfg::doc("occluder the controller sizes: a wall's height (lower_body_wall) or the width of a panel "
+                     "passing back and forth across the line of sight (passing)")
+                .one_of({"lower_body_wall", "passing"}));
     v.field("probe_every", probe_every, cfg::doc("measure every n-th frame while searching").range(1, 100));
   }
 };

@@ -54,6 +54,7 @@ class World {
   void pose(double t, const sensors::Slice* slice);
   void skin(double t);
   void place_rigid(double t);
+  void move_kinematic(double t);
   const Posed& posed(int frame);
 
   scenes::Layout layout_;
@@ -62,7 +63,8 @@ class World {
   bodies::Skinner skinner_;
   std::unique_ptr<sensors::RayCaster> full_, subject_;
   sensors::GeometryId subject_in_full_ = -1, subject_alone_ = -1;
-  std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;  // (layout box, geometry)
+  std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;    // (layout box, geometry)
+  std::vector<std::pair<size_t, sensors::GeometryId>> kinematic_occluders_;  // (layout occluder, geometry)
   std::unique_ptr<Physics> physics_;
   std::vector<float> vertices_;
   std::deque<Posed> posed_cache_;
