@@ -19,6 +19,7 @@ bml_add_module(sim
     src/world.cpp
     src/occlusion_meter.cpp
     src/generator.cpp
+    src/human_segmenter.cpp
   PUBLIC_DEPS
     bml::core
     bml::scenes
@@ -27,5 +28,6 @@ bml_add_module(sim
     bml::dataset
   PRIVATE_DEPS
     mujoco::mujoco
+    bml_pcl
     TBB::tbb
     nlohmann_json::nlohmann_json)

@@ -374,7 +374,7 @@ Sweep read_sweep(const fs::path& dir) {
   for (size_t i = 0; i < rows.size(); ++i) {
     const Node r = rows[i];
     r.only_keys({"model", "occlusion_target", "occlusion_measured", "drop_rate", "drop_measured", "sequences",
-                 "frames", "metrics"});
+                 "frames", "metrics", "scenario"});
     SweepRow row;
     row.model_index = model_index(r.key("model"), s.models, "models");
     row.model = s.models[row.model_index];

@@ -49,6 +49,8 @@ sim::GeneratorConfig cell_config(const RunConfig& c, const Cell& cell, size_t in
   g.scene.occlusion.target = cell.level;
   g.scene.frame_drops.probability = cell.rate;
   g.scene.frame_drops.mean_burst = 1.0;
+  if (!c.sweep.occlusion_mode.empty()) g.scene.occlusion.mode = c.sweep.occlusion_mode;
+  if (!c.sweep.crop.empty()) g.crop.method = c.sweep.crop;
   g.output.kitti_bin = false;
   g.output.range_exr = false;
   g.output.frame_pcd = true;
@@ -217,13 +219,23 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
     json rows = json::array(), viewer = json::array();
     // The test set of the cell (kept across resumes), then every model on it.
     sim::generate(g, go);
-    std::vector<double> occlusion, dropped;
+    std::vector<double> occlusion, dropped, precision, recall;
     for (int q = 0; q < c.sweep.sequences; ++q) {
       const fs::path f = go.out / sim::sequence_name(static_cast<uint64_t>(q)) / "motion.npz";
       const npy::Archive a = npy::load_npz(f);
       for (double v : flat(a, "occlusion", f)) occlusion.push_back(v);
       for (double v : flat(a, "dropped", f)) dropped.push_back(v);
+      // A segmented crop's scores, over the frames where they are defined.
+      if (a.count("crop_precision"))
+        for (double v : flat(a, "crop_precision", f))
+          if (std::isfinite(v)) precision.push_back(v);
+      if (a.count("crop_recall"))
+        for (double v : flat(a, "crop_recall", f))
+          if (std::isfinite(v)) recall.push_back(v);
     }
+    json scenario{{"occlusion_mode", g.scene.occlusion.mode}, {"crop", g.crop.method}};
+    if (g.crop.method == "segmented")
+      scenario.update({{"crop_precision", mean_of(precision)}, {"crop_recall", mean_of(recall)}});
     // One row per model, then the mean-pose reference (the same for every model's evaluation).
     const auto row = [&](const std::string& model, const MetricReport& m, long frames) {
       rows.push_back({{"model", model},
@@ -233,6 +245,7 @@ SweepSummary run_sweep(const RunConfig& c, const SweepRun& run) {
                       {"drop_measured", mean_of(dropped)},
                       {"sequences", c.sweep.sequences},
                       {"frames", frames},
+                      {"scenario", scenario},
                       {"metrics", metrics_row(m, metrics)}});
     };
     DatasetEvaluation reference;

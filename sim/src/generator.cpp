@@ -21,7 +21,10 @@
 #include <bml/scenes/layout.hpp>
 #include <bml/sensors/range_image.hpp>
 #include <bml/sim/occlusion_meter.hpp>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -48,6 +51,7 @@ void validate_generator_config(const GeneratorConfig& c) {
     throw InputError(fmt::format("dataset.frames: {} frames per sequence, over limits.max_frames {}", c.dataset.frames,
                                  c.limits.max_frames));
   (void)sensors::sensor_mount(c.sensor);
+  validate(c.crop.segmenter);
   (void)bodies::load_body(c.scene.subject.body);
   for (const auto& a : c.scene.subject.actions) (void)bodies::parse_action(a);
   if (c.scene.occlusion.target >= 0 && c.scene.occlusion.target > 0.9)
@@ -215,6 +219,11 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   if (c.output.kitti_bin) fs::create_directories(dir / "kitti");
   if (c.output.range_exr) fs::create_directories(dir / "range");
 
+  // The label-free crop starts where the subject stands at t = 0, like a user's click.
+  std::optional<HumanSegmenter> segmenter;
+  if (c.crop.method == "segmented") segmenter.emplace(c.crop.segmenter, world->joints_world(0.0).row(0).transpose());
+  std::vector<double> crop_precision, crop_recall;
+
   std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility;
   std::vector<int64_t> points, human_points;
   std::vector<std::string> files;
@@ -254,7 +263,16 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       dataset::write_pcd(dir / "frames" / (stem + ".pcd"), cloud);
       files.push_back("frames/" + stem + ".pcd");
     }
-    const dataset::PointCloud human = cloud.select(dataset::Label::kHuman);
+    dataset::PointCloud human = cloud.select(dataset::Label::kHuman);
+    if (segmenter) {
+      // Scored against the labels: precision of the crop, recall of the subject's points (NaN: undefined).
+      const size_t truth = human.size();
+      human = cloud.subset(segmenter->next(cloud, layout.world_from_sensor, t0));
+      const auto hits = static_cast<double>(
+          std::count(human.label.begin(), human.label.end(), static_cast<uint8_t>(dataset::Label::kHuman)));
+      crop_precision.push_back(human.size() ? hits / static_cast<double>(human.size()) : NAN);
+      crop_recall.push_back(truth ? hits / static_cast<double>(truth) : NAN);
+    }
     if (c.output.human_pcd) {
       dataset::write_pcd(dir / "human" / (stem + ".pcd"), human);
       files.push_back("human/" + stem + ".pcd");
@@ -313,6 +331,10 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       {"world_from_sensor", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_sensor))},
       {"world_from_body", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_body))},
   };
+  if (segmenter) {
+    motion_npz["crop_precision"] = npy::Array::from_double({T}, crop_precision);
+    motion_npz["crop_recall"] = npy::Array::from_double({T}, crop_recall);
+  }
   npy::save_npz(dir / "motion.npz", motion_npz);
   files.push_back("motion.npz");
 
@@ -323,6 +345,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
             {"frames", frames},
             {"fps", 1.0 / period},
             {"sensor", model.name},
+            {"crop", c.crop.method},
             {"occlusion_mean", mean_occ},
             {"occlusion_target", c.scene.occlusion.target},
             {"occlusion_mode", c.scene.occlusion.mode},

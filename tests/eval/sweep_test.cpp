@@ -52,6 +52,9 @@ const SmallRun& small_run() {
     r.config.sweep.frames = 20;
     r.config.sweep.viewer = {"0.4/0.5"};
     r.config.sweep.viewer_points = 500;
+    // The closed loop without ground-truth cropping, under passing occluders.
+    r.config.sweep.crop = "segmented";
+    r.config.sweep.occlusion_mode = "passing";
     for (const char* arch : {"bmlicap", "livehps"}) {
       capture::TrainConfig c = t;
       c.architecture = arch;
@@ -91,6 +94,12 @@ TEST(OcclusionSweep, ScoresEveryModelAndTheReferenceInEveryCell) {
     EXPECT_GT(mpjpe, 1.0) << row.dump();
     EXPECT_LT(mpjpe, 2000.0) << row.dump();
     EXPECT_TRUE(row.at("metrics").contains("pck_0.5"));
+    const json& scenario = row.at("scenario");
+    EXPECT_EQ(scenario.at("occlusion_mode"), "passing");
+    EXPECT_EQ(scenario.at("crop"), "segmented");
+    // The segmenter loses the subject while the panel leaves only the head in view (about 0.9 occluded).
+    EXPECT_GT(scenario.at("crop_precision").get<double>(), 0.9) << row.dump();
+    EXPECT_GT(scenario.at("crop_recall").get<double>(), 0.3) << row.dump();
     // MPVPE for the models (their poses through the dataset's body), none for the joints-only reference.
     const json& mpvpe = row.at("metrics").at("mpvpe_mm");
     if (row.at("model") == "mean-pose") {

@@ -2,6 +2,7 @@ bml_add_test(dataset/pcd_io_test.cpp LIBS bml::dataset)
 bml_add_test(dataset/exr_io_test.cpp LIBS bml::dataset)
 bml_add_test(dataset/kitti_io_test.cpp LIBS bml::dataset)
 bml_add_test(generator_test.cpp LIBS bml::sim LABELS integration TIMEOUT 900)
+bml_add_test(human_segmenter_test.cpp LIBS bml::sim)
 bml_add_test(occlusion_meter_test.cpp LIBS bml::sim LABELS integration TIMEOUT 600)
 bml_add_test(world_test.cpp LIBS bml::sim)
 

@@ -8,7 +8,10 @@
 #include <chrono>
 #include <thread>
 
+#include <fmt/format.h>
+
 #include "bml/core/error.hpp"
+#include "bml/core/files.hpp"
 #include "bml/core/manifest.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/dataset/pcd_io.hpp"
@@ -252,6 +255,41 @@ TEST(Generator, ScanAndSubjectStandOnUnevenGround) {
     EXPECT_GT(clearance, -0.06) << "frame " << f;
     EXPECT_LT(clearance, 0.2) << "frame " << f;
   }
+}
+
+// crop.method: segmented writes the label-free segmenter's crop to human/ and scores it per frame
+// against the labels; the labels' crop stays the default.
+TEST(Generator, SegmentedCropIsWrittenAndScoredAgainstTheLabels) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 1;
+  c.dataset.frames = 8;
+  c.sensor.model = "os1-64";
+  c.sensor.columns = 1024;
+  c.scene.clutter.count = 20;
+  c.scene.subject.min_distance_m = 6;
+  c.scene.subject.max_distance_m = 10;
+  c.crop.method = "segmented";
+  ASSERT_TRUE(bml::sim::generate(c, options(dir / "s")).complete);
+  const fs::path seq = dir / "s" / "seq_000000";
+  const auto motion = bml::npy::load_npz(seq / "motion.npz");
+  const auto precision = motion.at("crop_precision").as_double(bml::npy::Finite::kAllow);
+  const auto recall = motion.at("crop_recall").as_double(bml::npy::Finite::kAllow);
+  const auto counts = motion.at("human_points").as_int64();
+  ASSERT_EQ(precision.size(), 8u);
+  double p = 0, r = 0;
+  for (size_t f = 0; f < 8; ++f) {
+    p += precision[f] / 8, r += recall[f] / 8;
+    const auto human = bml::dataset::read_pcd(seq / "human" / fmt::format("{:06d}.pcd", f));
+    EXPECT_EQ(static_cast<int64_t>(human.size()), counts[f]);
+  }
+  EXPECT_GT(p, 0.95);
+  EXPECT_GT(r, 0.9);
+  EXPECT_NE(bml::read_file(seq / "sequence.json").find("\"crop\": \"segmented\""), std::string::npos);
+  // The default crop has no scores.
+  c.crop.method = "labels";
+  ASSERT_TRUE(bml::sim::generate(c, options(dir / "l")).complete);
+  EXPECT_FALSE(bml::npy::load_npz(dir / "l" / "seq_000000" / "motion.npz").count("crop_precision"));
 }
 
 }  // namespace

@@ -30,18 +30,26 @@ void PointCloud::validate(const std::string& origin) const {
 }
 
 PointCloud PointCloud::select(Label wanted) const {
+  std::vector<uint32_t> keep;
+  for (size_t i = 0; i < size(); ++i)
+    if (label[i] == static_cast<uint8_t>(wanted)) keep.push_back(static_cast<uint32_t>(i));
+  return subset(keep);
+}
+
+PointCloud PointCloud::subset(const std::vector<uint32_t>& indices) const {
   PointCloud out;
-  for (size_t i = 0; i < size(); ++i) {
-    if (label[i] != static_cast<uint8_t>(wanted)) continue;
-    out.x.push_back(x[i]);
-    out.y.push_back(y[i]);
-    out.z.push_back(z[i]);
-    out.intensity.push_back(intensity[i]);
-    out.t.push_back(t[i]);
-    out.ring.push_back(ring[i]);
-    out.label.push_back(label[i]);
-    out.part.push_back(part[i]);
-    out.instance.push_back(instance[i]);
+  out.resize(indices.size());
+  for (size_t k = 0; k < indices.size(); ++k) {
+    const size_t i = indices[k];
+    out.x[k] = x.at(i);
+    out.y[k] = y[i];
+    out.z[k] = z[i];
+    out.intensity[k] = intensity[i];
+    out.t[k] = t[i];
+    out.ring[k] = ring[i];
+    out.label[k] = label[i];
+    out.part[k] = part[i];
+    out.instance[k] = instance[i];
   }
   return out;
 }

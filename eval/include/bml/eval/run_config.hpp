@@ -82,6 +82,8 @@ struct SweepSpec {
   int frames = 32;
   uint64_t seed = 0;
   int clutter = 0;
+  std::string occlusion_mode;  // empty: generate.scene.occlusion.mode
+  std::string crop;            // empty: generate.crop.method
   std::vector<std::string> viewer = {"0.4/0.25"};
   int viewer_points = 3000;
 
@@ -97,6 +99,13 @@ struct SweepSpec {
                      "of this config uses"));
     v.field("clutter", clutter,
             cfg::doc("random boxes in the test scenes (0: occlusion only from the controlled wall)").range(0, 1000));
+    v.field("occlusion_mode", occlusion_mode,
+            cfg::doc("occluder the test scenes' controller sizes (empty: generate.scene.occlusion.mode)")
+                .one_of({"", "lower_body_wall", "passing"}));
+    v.field("crop", crop,
+            cfg::doc("how the test scenes' human/ points are cut: labels, or segmented without labels (empty: "
+                     "generate.crop.method)")
+                .one_of({"", "labels", "segmented"}));
     v.field("viewer", viewer, cfg::doc("cells shown in the report's 3D viewer, as \"level/rate\" (first sequence)"));
     v.field("viewer_points", viewer_points, cfg::doc("most points per viewer frame").range(100, 100000));
   }

@@ -4,7 +4,9 @@
 #include <bml/core/config.hpp>
 #include <bml/scenes/scene_spec.hpp>
 #include <bml/sensors/sensor_spec.hpp>
+#include <bml/sim/human_segmenter.hpp>
 #include <cstdint>
+#include <string>
 
 namespace bml::sim {
 
@@ -42,6 +44,20 @@ struct OutputSpec {
   }
 };
 
+// Where human/ comes from: the ground-truth labels (as the public datasets crop), or the
+// label-free segmenter (ground removal, clustering, tracking), scored per frame against the labels.
+struct CropSpec {
+  std::string method = "labels";
+  SegmenterOptions segmenter;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("method", method,
+            cfg::doc("human/ points: by ground-truth label, or segmented without labels").one_of({"labels", "segmented"}));
+    v.section("segmenter", segmenter, "label-free segmentation (method: segmented)");
+  }
+};
+
 // Caps checked before anything is written (rays, frames) and per frame (points).
 struct LimitsSection {
   int64_t max_rays_per_frame = 20'000'000;
@@ -62,6 +78,7 @@ struct GeneratorConfig {
   sensors::SensorSpec sensor;
   scenes::SceneSpec scene;
   OutputSpec output;
+  CropSpec crop;
   LimitsSection limits;
 
   template <class V>
@@ -70,6 +87,7 @@ struct GeneratorConfig {
     v.section("sensor", sensor, "the LiDAR");
     v.section("scene", scene, "ground, occluders, subject, randomisation");
     v.section("output", output, "files written per sequence");
+    v.section("crop", crop, "how the subject's points (human/) are cut from each scan");
     v.section("limits", limits, "resource caps of a generation run");
   }
 };

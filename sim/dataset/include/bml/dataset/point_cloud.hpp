@@ -32,6 +32,8 @@ struct PointCloud {
   void validate(const std::string& origin) const;
   // The points whose label equals `label`.
   PointCloud select(Label label) const;
+  // The points at these indices, in their order.
+  PointCloud subset(const std::vector<uint32_t>& indices) const;
 };
 
 }  // namespace bml::dataset
