@@ -53,6 +53,14 @@ void validate(const SceneSpec& s) {
         need(std::hypot(o.path_m[k], o.path_m[k + 1]), "occluders." + std::to_string(i) + ".path_m");
     }
   }
+  const auto& q = s.occlusion.schedule;
+  if (!q.empty()) {
+    if (q.size() % 2 || q[0] != 0.0) fail("occlusion.schedule: expected 0, r0, t1, r1, ... (time, target pairs from 0 s)");
+    for (size_t k = 0; k < q.size(); k += 2) {
+      if (k > 0 && !(q[k] > q[k - 2])) fail("occlusion.schedule: times must increase");
+      if (!(q[k + 1] >= 0 && q[k + 1] <= 0.9)) fail("occlusion.schedule: targets must lie in [0, 0.9]");
+    }
+  }
   if (s.subject.motion == "bvh" && s.subject.motion_file.empty())
     fail("subject.motion_file: needed for motion: bvh");
 }

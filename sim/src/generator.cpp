@@ -123,11 +123,45 @@ std::vector<double> matrix_values(const Eigen::Isometry3d& t) {
   return v;
 }
 
-// The world for one sequence, with the controller's occluder (size > 0) when asked.
+// One piece of the occlusion schedule (the whole sequence without one): its target from `from`
+// (s) until `until`, and the bisection of its occluder's size.
+struct ControlPiece {
+  double from = -INFINITY, until = INFINITY, target = 0;
+  double lo = 0, hi = 0, size = 0;  // bracket, and the size probed now
+  double best = 0, best_mean = -1;  // the size whose mean came closest
+  bool done = false;
+};
+
+std::vector<ControlPiece> control_pieces(const scenes::SceneSpec& scene) {
+  const auto& o = scene.occlusion;
+  const double limit = scenes::controlled_size_limit(scene);
+  std::vector<ControlPiece> pieces;
+  if (o.schedule.empty()) {
+    if (o.target >= 0) pieces.push_back({-INFINITY, INFINITY, o.target, 0, limit});
+    return pieces;
+  }
+  for (size_t k = 0; k + 1 < o.schedule.size(); k += 2)
+    pieces.push_back({k == 0 ? -INFINITY : o.schedule[k], k + 2 < o.schedule.size() ? o.schedule[k + 2] : INFINITY,
+                      o.schedule[k + 1], 0, limit});
+  return pieces;
+}
+
+// The world for one sequence, with each piece's controlled occluder at `sizes[k]` (when > 0),
+// present during its piece only.
 std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
                                   const std::shared_ptr<const bodies::BodyModel>& body,
-                                  const bodies::MotionClip& motion, double controlled_size) {
-  if (controlled_size > 0) layout.occluders.push_back(scenes::controlled_occluder(c.scene, layout, controlled_size));
+                                  const bodies::MotionClip& motion, const std::vector<ControlPiece>& pieces,
+                                  const std::vector<double>& sizes) {
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    if (sizes[k] <= 0) continue;
+    scenes::Occluder o = scenes::controlled_occluder(c.scene, layout, sizes[k]);
+    if (pieces.size() > 1) {
+      o.name += "_" + std::to_string(k);
+      o.from_s = pieces[k].from;
+      o.until_s = pieces[k].until;
+    }
+    layout.occluders.push_back(o);
+  }
   return std::make_unique<World>(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity,
                                  c.scene.subject.reflectivity);
 }
@@ -180,36 +214,59 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   const auto sensor_pose = [&](double) { return layout.world_from_sensor; };
 
   lap.to(tm_.setup);
-  // Controlled occlusion: bisect the occluder's size until the probed mean hits the target.
-  double wall = 0.0, probed = -1.0;
-  if (c.scene.occlusion.target >= 0) {
-    double lo = 0.0, hi = scenes::controlled_size_limit(c.scene);
-    for (int it = 0; it < 10; ++it) {
-      const double h = it == 0 ? 0.0 : 0.5 * (lo + hi);
-      auto w = make_world(c, layout, body, motion, h);
-      OcclusionMeter meter(schedule, std::min(c.dataset.slices, 8));
-      double sum = 0;
-      int n = 0;
-      for (int f = 0; f < frames; f += c.scene.occlusion.probe_every, ++n)
-        sum += meter.measure(*w, sensor_pose, static_cast<uint64_t>(f), f * period).ratio;
-      const double mean = n ? sum / n : 0.0;
-      if (it == 0 && mean >= c.scene.occlusion.target) {
-        wall = 0;
-        probed = mean;
-        break;
-      }
-      if (std::abs(mean - c.scene.occlusion.target) < std::abs(probed - c.scene.occlusion.target) ||
-          probed < 0) {
-        wall = h;
-        probed = mean;
-      }
-      if (std::abs(mean - c.scene.occlusion.target) <= c.scene.occlusion.tolerance / 2) break;
-      (mean < c.scene.occlusion.target ? lo : hi) = h;
+  // Controlled occlusion: per piece of the schedule, bisect its occluder's size until the mean of
+  // its probed frames hits its target (all pieces at once, each in its own time window).
+  std::vector<ControlPiece> pieces = control_pieces(c.scene);
+  const auto piece_of = [&](double t) {
+    for (size_t k = 0; k < pieces.size(); ++k)
+      if (t >= pieces[k].from && t < pieces[k].until) return k;
+    return pieces.size();
+  };
+  std::vector<int> probes;  // every probe_every-th frame, and each piece's first frame
+  for (int f = 0; f < frames; ++f)
+    if (f % c.scene.occlusion.probe_every == 0 || (f > 0 && piece_of(f * period) != piece_of((f - 1) * period)))
+      probes.push_back(f);
+  for (int it = 0; it < 10 && !pieces.empty(); ++it) {
+    std::vector<double> sizes;
+    for (auto& p : pieces) {
+      if (!p.done) p.size = it == 0 ? 0.0 : 0.5 * (p.lo + p.hi);
+      sizes.push_back(p.done ? p.best : p.size);
     }
+    auto w = make_world(c, layout, body, motion, pieces, sizes);
+    OcclusionMeter meter(schedule, std::min(c.dataset.slices, 8));
+    std::vector<double> sum(pieces.size(), 0.0);
+    std::vector<int> n(pieces.size(), 0);
+    for (int f : probes) {
+      const size_t k = piece_of(f * period);
+      const double r = meter.measure(*w, sensor_pose, static_cast<uint64_t>(f), f * period).ratio;
+      if (k < pieces.size()) sum[k] += r, ++n[k];
+    }
+    bool all_done = true;
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      ControlPiece& p = pieces[k];
+      if (p.done) continue;
+      const double mean = n[k] ? sum[k] / n[k] : 0.0;
+      if (it == 0 && mean >= p.target) {
+        p.best = 0, p.best_mean = mean, p.done = true;
+        continue;
+      }
+      if (std::abs(mean - p.target) < std::abs(p.best_mean - p.target) || p.best_mean < 0)
+        p.best = p.size, p.best_mean = mean;
+      if (std::abs(mean - p.target) <= c.scene.occlusion.tolerance / 2) {
+        p.done = true;
+        continue;
+      }
+      (mean < p.target ? p.lo : p.hi) = p.size;
+      all_done = false;
+    }
+    if (all_done) break;
   }
+  std::vector<double> sizes;
+  for (const auto& p : pieces) sizes.push_back(p.best);
+  const double wall = pieces.size() == 1 ? pieces[0].best : 0.0;
 
   lap.to(tm_.control);
-  auto world = make_world(c, layout, body, motion, wall);
+  auto world = make_world(c, layout, body, motion, pieces, sizes);
   OcclusionMeter meter(schedule, c.dataset.slices);
   sensors::Sweep sweep(schedule, &noise);
   const std::vector<uint8_t> dropped = drop_flags(c.scene.frame_drops, frames, seed, index);
@@ -331,6 +388,11 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       {"world_from_sensor", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_sensor))},
       {"world_from_body", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_body))},
   };
+  if (!c.scene.occlusion.schedule.empty()) {
+    std::vector<double> targets;
+    for (int f = 0; f < frames; ++f) targets.push_back(pieces[piece_of(f * period)].target);
+    motion_npz["occlusion_target"] = npy::Array::from_double({T}, targets);
+  }
   if (segmenter) {
     motion_npz["crop_precision"] = npy::Array::from_double({T}, crop_precision);
     motion_npz["crop_recall"] = npy::Array::from_double({T}, crop_recall);
@@ -352,6 +414,14 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
             {c.scene.occlusion.mode == "passing" ? "passing_width_m" : "wall_height_m", wall},
             {"subject_distance_m", layout.subject_distance_m},
             {"files", json::array()}};
+  if (!c.scene.occlusion.schedule.empty()) {
+    meta["occlusion_schedule"] = json::array();
+    for (const auto& p : pieces)
+      meta["occlusion_schedule"].push_back({{"from_s", std::isfinite(p.from) ? p.from : 0.0},
+                                            {"target", p.target},
+                                            {"probed_mean", p.best_mean},
+                                            {"size_m", p.best}});
+  }
   for (const auto& f : files)
     meta["files"].push_back(
         {{"path", f}, {"sha256", sha256_file(dir / f)}, {"bytes", fs::file_size(dir / f)}});

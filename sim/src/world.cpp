@@ -108,6 +108,10 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
       kinematic_occluders_.emplace_back(i, full_->add_rigid_mesh(mesh, labels, b.world_from_base));
       const int id = mj_name2id(physics_->model, mjOBJ_BODY, b.name.c_str());
       physics_->kinematic_mocap.push_back(id >= 0 ? physics_->model->body_mocapid[id] : -1);
+      if (b.scheduled()) scheduled_occluders_.emplace_back(i, kinematic_occluders_.back().second);
+    } else if (b.scheduled()) {
+      // An instance of its own, switched on and off without rebuilding the static scene.
+      scheduled_occluders_.emplace_back(i, full_->add_rigid_mesh(mesh, labels, b.world_from_base));
     } else if (!b.dynamic) {
       sensors::TriangleMesh placed = mesh;
       for (size_t k = 0; k < placed.vertex_count(); ++k) {
@@ -264,6 +268,8 @@ void World::place_rigid(double t) {
   for (size_t k = 0; k < dynamic_occluders_.size(); ++k) full_->set_pose(dynamic_occluders_[k].second, (*poses)[k]);
   for (const auto& [index, geometry] : kinematic_occluders_)
     full_->set_pose(geometry, layout_.occluders[index].pose_at(t, layout_.terrain));
+  for (const auto& [index, geometry] : scheduled_occluders_)
+    full_->set_enabled(geometry, layout_.occluders[index].present_at(t));
 }
 
 void World::move_kinematic(double t) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "bml/core/error.hpp"
+
 #include "bml/bodies/procedural_motion.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/scenes/layout.hpp"
@@ -90,6 +92,41 @@ TEST(OcclusionController, PassingPanelReachesTheTargetWithinTolerance) {
     for (double v : occ) mean += v / occ.size(), lo = std::min(lo, v), hi = std::max(hi, v);
     EXPECT_NEAR(mean, 0.3, 0.05) << "sequence " << s;
     EXPECT_GT(hi - lo, 0.3) << "sequence " << s;
+  }
+}
+
+// A schedule: no occlusion for 1.5 s, then 0.5; one wall per piece, each present in its piece only.
+TEST(OcclusionController, ScheduleChangesTheTargetOverTime) {
+  const auto dir = bml::test::scratch_dir();
+  bml::sim::GeneratorConfig c = bml::test::small_scenario(5, 1, 30, "os1-64");
+  c.dataset.slices = 4;
+  c.sensor.columns = 512;
+  c.scene.clutter.count = 0;
+  c.scene.subject.min_distance_m = 5;
+  c.scene.subject.max_distance_m = 8;
+  c.scene.subject.actions = {"walk"};
+  c.scene.occlusion.schedule = {0.0, 0.0, 1.5, 0.5};
+  c.scene.occlusion.probe_every = 2;
+  bml::sim::GenerateOptions o;
+  o.out = dir / "sched";
+  bml::sim::generate(c, o);
+  const auto m = bml::npy::load_npz(dir / "sched" / bml::sim::sequence_name(0) / "motion.npz");
+  const auto occ = m.at("occlusion").as_double();
+  const auto target = m.at("occlusion_target").as_double();
+  const auto time = m.at("timestamps").as_double();
+  ASSERT_EQ(occ.size(), 30u);
+  double early = 0, late = 0;
+  int ne = 0, nl = 0;
+  for (size_t f = 0; f < 30; ++f) {
+    EXPECT_EQ(target[f], time[f] < 1.5 ? 0.0 : 0.5) << f;
+    (time[f] < 1.5 ? early : late) += occ[f];
+    ++(time[f] < 1.5 ? ne : nl);
+  }
+  EXPECT_LT(early / ne, 0.05);
+  EXPECT_NEAR(late / nl, 0.5, 0.07);
+  for (const auto& bad : std::vector<std::vector<double>>{{0.5, 0.2}, {0.0, 0.2, 1.0}, {0.0, 0.2, 0.0, 0.3}, {0.0, 1.2}}) {
+    c.scene.occlusion.schedule = bad;
+    EXPECT_THROW(bml::scenes::validate(c.scene), bml::InputError);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <bml/scenes/terrain.hpp>
 #include <bml/sensors/sensor_spec.hpp>
 #include <bml/sensors/triangle_mesh.hpp>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -29,6 +30,10 @@ struct Occluder {
   std::vector<Eigen::Vector2d> path;
   double speed = 0.0;
   bool kinematic() const { return path.size() >= 2; }
+  // Scheduled occluders exist only from `from_s` until (before) `until_s`.
+  double from_s = -INFINITY, until_s = INFINITY;
+  bool scheduled() const { return std::isfinite(from_s) || std::isfinite(until_s); }
+  bool present_at(double t) const { return t >= from_s && t < until_s; }
   Eigen::Isometry3d pose_at(double t, const Terrain& terrain) const;
 };
 

@@ -122,6 +122,7 @@ struct OcclusionSpec {
   double tolerance = 0.05;
   std::string mode = "lower_body_wall";
   int probe_every = 3;  // frames measured while searching
+  std::vector<double> schedule;  // t0 = 0, r0, t1, r1, ...: target r_k from t_k (s) on; replaces target
 
   template <class V>
   void visit(V& v) {
@@ -133,6 +134,9 @@ struct OcclusionSpec {
                      "passing back and forth across the line of sight (passing)")
                 .one_of({"lower_body_wall", "passing"}));
     v.field("probe_every", probe_every, cfg::doc("measure every n-th frame while searching").range(1, 100));
+    v.field("schedule", schedule,
+            cfg::doc("0, r0, t1, r1, ...: target r_k from t_k seconds on, one occluder sized per piece (replaces "
+                     "target; empty: target for the whole sequence)"));
   }
 };
 

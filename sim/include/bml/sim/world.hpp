@@ -65,6 +65,7 @@ class World {
   sensors::GeometryId subject_in_full_ = -1, subject_alone_ = -1;
   std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;    // (layout box, geometry)
   std::vector<std::pair<size_t, sensors::GeometryId>> kinematic_occluders_;  // (layout occluder, geometry)
+  std::vector<std::pair<size_t, sensors::GeometryId>> scheduled_occluders_;  // present only in their window
   std::unique_ptr<Physics> physics_;
   std::vector<float> vertices_;
   std::deque<Posed> posed_cache_;
