@@ -114,6 +114,20 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
 
 Eigen::Isometry3d Occluder::pose_at(double t, const Terrain& terrain) const {
   if (!kinematic()) return world_from_base;
+  if (!track.empty()) {
+    // Linear between the samples around t (positions; rotations slerped).
+    const auto after = std::lower_bound(track.begin(), track.end(), t,
+                                        [](const auto& s, double time) { return s.first < time; });
+    if (after == track.begin()) return track.front().second;
+    if (after == track.end()) return track.back().second;
+    const auto& [t0, a] = *(after - 1);
+    const auto& [t1, b] = *after;
+    const double w = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.translate((1 - w) * a.translation() + w * b.translation());
+    p.rotate(Eigen::Quaterniond(a.rotation()).slerp(w, Eigen::Quaterniond(b.rotation())));
+    return p;
+  }
   double length = 0;
   for (size_t k = 0; k + 1 < path.size(); ++k) length += (path[k + 1] - path[k]).norm();
   // Arc length travelled, folded back and forth over the path.
@@ -173,12 +187,33 @@ Occluder occluder_passing(const SceneSpec&, const Layout& layout, double width_m
   return b;
 }
 
-Occluder controlled_occluder(const SceneSpec& scene, const Layout& layout, double size) {
+Occluder occluder_over_joints(const Layout& layout, double side_m,
+                              const std::vector<std::pair<double, Eigen::Vector3d>>& targets) {
+  const Eigen::Vector3d sensor = layout.world_from_sensor.translation();
+  Occluder b;
+  b.name = "occlusion_joints";
+  b.controlled = true;
+  b.reflectivity = 0.35;
+  b.size = Eigen::Vector3d(0.05, std::max(side_m, 0.01), std::max(side_m, 0.01));
+  for (const auto& [t, target] : targets) {
+    // Thin along the line of sight, its centre on it; the base frame is the bottom face's centre.
+    const Eigen::Vector3d centre = target + (sensor - target) / 3.0;
+    const Eigen::Vector3d d = target - sensor;
+    b.track.emplace_back(t, yaw_at(centre - Eigen::Vector3d(0, 0, b.size.z() / 2), std::atan2(d.y(), d.x())));
+  }
+  b.world_from_base = targets.empty() ? Eigen::Isometry3d::Identity() : b.track.front().second;
+  return b;
+}
+
+Occluder controlled_occluder(const SceneSpec& scene, const Layout& layout, double size,
+                             const std::vector<std::pair<double, Eigen::Vector3d>>& targets) {
+  if (scene.occlusion.mode == "joints") return occluder_over_joints(layout, size, targets);
   return scene.occlusion.mode == "passing" ? occluder_passing(scene, layout, size)
                                            : occluder_wall(scene, layout, size);
 }
 
 double controlled_size_limit(const SceneSpec& scene) {
+  if (scene.occlusion.mode == "joints") return 1.5;
   return scene.occlusion.mode == "passing" ? 2.0 * (kSubjectArea + 2.0) : 2.4;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "bml/bodies/skeleton.hpp"
 #include "bml/core/error.hpp"
 #include "bml/scenes/mesh_asset.hpp"
 
@@ -52,6 +53,11 @@ void validate(const SceneSpec& s) {
       for (size_t k = 0; k + 1 < o.path_m.size(); k += 2)
         need(std::hypot(o.path_m[k], o.path_m[k + 1]), "occluders." + std::to_string(i) + ".path_m");
     }
+  }
+  if (s.occlusion.mode == "joints") {
+    if (s.occlusion.joints.empty()) fail("occlusion.joints: name at least one joint for mode: joints");
+    for (const auto& j : s.occlusion.joints)
+      if (bodies::joint_index(j) < 0) fail("occlusion.joints: '" + j + "' is not an SMPL joint name");
   }
   const auto& q = s.occlusion.schedule;
   if (!q.empty()) {

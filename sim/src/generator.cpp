@@ -7,6 +7,7 @@
 
 #include <bml/bodies/procedural_motion.hpp>
 #include <bml/bodies/retarget.hpp>
+#include <bml/bodies/skeleton.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
 #include <bml/core/hash.hpp>
@@ -151,10 +152,11 @@ std::vector<ControlPiece> control_pieces(const scenes::SceneSpec& scene) {
 std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
                                   const std::shared_ptr<const bodies::BodyModel>& body,
                                   const bodies::MotionClip& motion, const std::vector<ControlPiece>& pieces,
-                                  const std::vector<double>& sizes) {
+                                  const std::vector<double>& sizes,
+                                  const std::vector<std::pair<double, Eigen::Vector3d>>& targets) {
   for (size_t k = 0; k < pieces.size(); ++k) {
     if (sizes[k] <= 0) continue;
-    scenes::Occluder o = scenes::controlled_occluder(c.scene, layout, sizes[k]);
+    scenes::Occluder o = scenes::controlled_occluder(c.scene, layout, sizes[k], targets);
     if (pieces.size() > 1) {
       o.name += "_" + std::to_string(k);
       o.from_s = pieces[k].from;
@@ -217,6 +219,18 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   // Controlled occlusion: per piece of the schedule, bisect its occluder's size until the mean of
   // its probed frames hits its target (all pieces at once, each in its own time window).
   std::vector<ControlPiece> pieces = control_pieces(c.scene);
+  // Mode joints: the chosen joints' centre, four times per frame, for the panel to follow.
+  std::vector<std::pair<double, Eigen::Vector3d>> targets;
+  if (!pieces.empty() && c.scene.occlusion.mode == "joints") {
+    const World free(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity, c.scene.subject.reflectivity);
+    for (int q = 0; q <= 4 * frames; ++q) {
+      const double t = 0.25 * q * period;
+      const bodies::Joints j = free.joints_world(t);
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (const auto& name : c.scene.occlusion.joints) centre += j.row(bodies::joint_index(name)).transpose();
+      targets.emplace_back(t, centre / static_cast<double>(c.scene.occlusion.joints.size()));
+    }
+  }
   const auto piece_of = [&](double t) {
     for (size_t k = 0; k < pieces.size(); ++k)
       if (t >= pieces[k].from && t < pieces[k].until) return k;
@@ -232,7 +246,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       if (!p.done) p.size = it == 0 ? 0.0 : 0.5 * (p.lo + p.hi);
       sizes.push_back(p.done ? p.best : p.size);
     }
-    auto w = make_world(c, layout, body, motion, pieces, sizes);
+    auto w = make_world(c, layout, body, motion, pieces, sizes, targets);
     OcclusionMeter meter(schedule, std::min(c.dataset.slices, 8));
     std::vector<double> sum(pieces.size(), 0.0);
     std::vector<int> n(pieces.size(), 0);
@@ -266,7 +280,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   const double wall = pieces.size() == 1 ? pieces[0].best : 0.0;
 
   lap.to(tm_.control);
-  auto world = make_world(c, layout, body, motion, pieces, sizes);
+  auto world = make_world(c, layout, body, motion, pieces, sizes, targets);
   OcclusionMeter meter(schedule, c.dataset.slices);
   sensors::Sweep sweep(schedule, &noise);
   const std::vector<uint8_t> dropped = drop_flags(c.scene.frame_drops, frames, seed, index);
@@ -411,7 +425,10 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
             {"occlusion_mean", mean_occ},
             {"occlusion_target", c.scene.occlusion.target},
             {"occlusion_mode", c.scene.occlusion.mode},
-            {c.scene.occlusion.mode == "passing" ? "passing_width_m" : "wall_height_m", wall},
+            {c.scene.occlusion.mode == "passing" ? "passing_width_m"
+             : c.scene.occlusion.mode == "joints" ? "joints_panel_m"
+                                                  : "wall_height_m",
+             wall},
             {"subject_distance_m", layout.subject_distance_m},
             {"files", json::array()}};
   if (!c.scene.occlusion.schedule.empty()) {

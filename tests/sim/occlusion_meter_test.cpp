@@ -130,4 +130,45 @@ TEST(OcclusionController, ScheduleChangesTheTargetOverTime) {
   }
 }
 
+// Mode joints: a panel keeps itself between the sensor and the left arm while the subject walks:
+// the arm stays hidden all along, the legs and head stay in view.
+TEST(OcclusionController, JointsModeHidesTheChosenJointsForTheWholeSequence) {
+  const auto dir = bml::test::scratch_dir();
+  bml::sim::GeneratorConfig c = bml::test::small_scenario(6, 1, 20, "os1-64");
+  c.dataset.slices = 4;
+  c.sensor.columns = 1024;
+  c.scene.clutter.count = 0;
+  c.scene.subject.min_distance_m = 5;
+  c.scene.subject.max_distance_m = 7;
+  c.scene.subject.actions = {"walk"};
+  c.scene.occlusion.mode = "joints";
+  c.scene.occlusion.joints = {"left_elbow", "left_wrist", "left_hand"};
+  c.scene.occlusion.target = 0.15;
+  c.scene.occlusion.probe_every = 2;
+  bml::scenes::validate(c.scene);
+  bml::sim::GenerateOptions o;
+  o.out = dir / "joints";
+  bml::sim::generate(c, o);
+  const auto m = bml::npy::load_npz(dir / "joints" / bml::sim::sequence_name(0) / "motion.npz");
+  const auto occ = m.at("occlusion").as_double();
+  const auto vis = m.at("part_visibility").as_double();
+  double mean = 0;
+  for (double v : occ) mean += v / occ.size();
+  EXPECT_NEAR(mean, 0.15, 0.05);
+  // Per body part, the mean visibility over the frames where it has returns at all.
+  const auto seen = [&](int part) {
+    double sum = 0;
+    int n = 0;
+    for (size_t f = 0; f < occ.size(); ++f)
+      if (vis[f * 24 + part] >= 0) sum += vis[f * 24 + part], ++n;
+    return n ? sum / n : -1.0;
+  };
+  EXPECT_LT(seen(20), 0.3);  // left wrist
+  EXPECT_LT(seen(18), 0.4);  // left elbow
+  EXPECT_GT(seen(5), 0.8);   // right knee
+  EXPECT_GT(seen(15), 0.8);  // head
+  c.scene.occlusion.joints = {"left_paw"};
+  EXPECT_THROW(bml::scenes::validate(c.scene), bml::InputError);
+}
+
 }  // namespace

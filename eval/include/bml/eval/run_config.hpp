@@ -101,7 +101,7 @@ struct SweepSpec {
             cfg::doc("random boxes in the test scenes (0: occlusion only from the controlled wall)").range(0, 1000));
     v.field("occlusion_mode", occlusion_mode,
             cfg::doc("occluder the test scenes' controller sizes (empty: generate.scene.occlusion.mode)")
-                .one_of({"", "lower_body_wall", "passing"}));
+                .one_of({"", "lower_body_wall", "passing", "joints"}));
     v.field("crop", crop,
             cfg::doc("how the test scenes' human/ points are cut: labels, or segmented without labels (empty: "
                      "generate.crop.method)")

@@ -29,7 +29,9 @@ struct Occluder {
   // and forth, turned along it and standing on the ground; world_from_base is their pose at t = 0.
   std::vector<Eigen::Vector2d> path;
   double speed = 0.0;
-  bool kinematic() const { return path.size() >= 2; }
+  // Or a pose per time (ascending), interpolated between samples and held beyond them.
+  std::vector<std::pair<double, Eigen::Isometry3d>> track;
+  bool kinematic() const { return path.size() >= 2 || !track.empty(); }
   // Scheduled occluders exist only from `from_s` until (before) `until_s`.
   double from_s = -INFINITY, until_s = INFINITY;
   bool scheduled() const { return std::isfinite(from_s) || std::isfinite(until_s); }
@@ -59,9 +61,14 @@ Occluder occluder_wall(const SceneSpec& scene, const Layout& layout, double heig
 // to the sensor; at t = 0 its leading edge is 0.5 m before the line of sight, it crosses it at
 // 1.5 m/s and then sweeps back and forth across the subject's area.
 Occluder occluder_passing(const SceneSpec& scene, const Layout& layout, double width_m);
-// The controller's occluder of the scene's occlusion mode at size `size` (height or width), and
-// the largest size it searches.
-Occluder controlled_occluder(const SceneSpec& scene, const Layout& layout, double size);
+// The panel of the `joints` mode: `side_m` square, a third of the way from the chosen joints'
+// centre (`targets`: world points over time) to the sensor, facing it, following them.
+Occluder occluder_over_joints(const Layout& layout, double side_m,
+                              const std::vector<std::pair<double, Eigen::Vector3d>>& targets);
+// The controller's occluder of the scene's occlusion mode at size `size` (height, width or side;
+// `targets` for mode joints), and the largest size it searches.
+Occluder controlled_occluder(const SceneSpec& scene, const Layout& layout, double size,
+                             const std::vector<std::pair<double, Eigen::Vector3d>>& targets = {});
 double controlled_size_limit(const SceneSpec& scene);
 
 }  // namespace bml::scenes

@@ -123,6 +123,7 @@ struct OcclusionSpec {
   std::string mode = "lower_body_wall";
   int probe_every = 3;  // frames measured while searching
   std::vector<double> schedule;  // t0 = 0, r0, t1, r1, ...: target r_k from t_k (s) on; replaces target
+  std::vector<std::string> joints = {"left_elbow", "left_wrist", "left_hand"};  // mode: joints
 
   template <class V>
   void visit(V& v) {
@@ -130,13 +131,15 @@ struct OcclusionSpec {
             cfg::doc("target mean occlusion ratio in [0, 0.9]; negative = off").range(-1, 0.9));
     v.field("tolerance", tolerance, cfg::doc("accepted distance to the target").range(0.001, 0.5));
     v.field("mode", mode,
-            cfg::doc("occluder the controller sizes: a wall's height (lower_body_wall) or the width of a panel "
-                     "passing back and forth across the line of sight (passing)")
-                .one_of({"lower_body_wall", "passing"}));
+            cfg::doc("occluder the controller sizes: a wall's height (lower_body_wall), the width of a panel "
+                     "passing back and forth across the line of sight (passing), or a square panel that keeps "
+                     "itself between the sensor and the chosen joints (joints)")
+                .one_of({"lower_body_wall", "passing", "joints"}));
     v.field("probe_every", probe_every, cfg::doc("measure every n-th frame while searching").range(1, 100));
     v.field("schedule", schedule,
             cfg::doc("0, r0, t1, r1, ...: target r_k from t_k seconds on, one occluder sized per piece (replaces "
                      "target; empty: target for the whole sequence)"));
+    v.field("joints", joints, cfg::doc("mode joints: SMPL joint names hidden for the whole sequence"));
   }
 };
 
