@@ -44,18 +44,25 @@ TEST(OcclusionMeter, NoOccludersMeansNoOcclusionAndAWallOccludes) {
   EXPECT_GT(half.part_visibility[15], 0.8);
 }
 
-TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
-  const auto dir = bml::test::scratch_dir();
-  bml::sim::GeneratorConfig c = bml::test::small_scenario(3, 2, 6, "os1-64");
-  c.output.frame_pcd = true;
+// The controller tests' scene: an OS1-64 (512 columns unless asked) with 4 slices, no clutter,
+// the subject walking 5-8 m away.
+bml::sim::GeneratorConfig controller_scenario(uint64_t seed, int sequences, int frames, int columns = 512) {
+  bml::sim::GeneratorConfig c = bml::test::small_scenario(seed, sequences, frames, "os1-64");
   c.dataset.slices = 4;
-  c.sensor.columns = 512;
+  c.sensor.columns = columns;
   c.scene.clutter.count = 0;
   c.scene.subject.min_distance_m = 5;
   c.scene.subject.max_distance_m = 8;
   c.scene.subject.actions = {"walk"};
-  c.scene.occlusion.target = 0.4;
   c.scene.occlusion.probe_every = 2;
+  return c;
+}
+
+TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
+  const auto dir = bml::test::scratch_dir();
+  bml::sim::GeneratorConfig c = controller_scenario(3, 2, 6);
+  c.output.frame_pcd = true;
+  c.scene.occlusion.target = 0.4;
   bml::sim::GenerateOptions o;
   o.out = dir / "occ";
   bml::sim::generate(c, o);
@@ -72,13 +79,7 @@ TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
 // Occlusion comes and goes with the panel, rather than holding steady as behind a wall.
 TEST(OcclusionController, PassingPanelReachesTheTargetWithinTolerance) {
   const auto dir = bml::test::scratch_dir();
-  bml::sim::GeneratorConfig c = bml::test::small_scenario(4, 2, 10, "os1-64");
-  c.dataset.slices = 4;
-  c.sensor.columns = 512;
-  c.scene.clutter.count = 0;
-  c.scene.subject.min_distance_m = 5;
-  c.scene.subject.max_distance_m = 8;
-  c.scene.subject.actions = {"walk"};
+  bml::sim::GeneratorConfig c = controller_scenario(4, 2, 10);
   c.scene.occlusion.target = 0.3;
   c.scene.occlusion.mode = "passing";
   c.scene.occlusion.probe_every = 1;
@@ -98,15 +99,8 @@ TEST(OcclusionController, PassingPanelReachesTheTargetWithinTolerance) {
 // A schedule: no occlusion for 1.5 s, then 0.5; one wall per piece, each present in its piece only.
 TEST(OcclusionController, ScheduleChangesTheTargetOverTime) {
   const auto dir = bml::test::scratch_dir();
-  bml::sim::GeneratorConfig c = bml::test::small_scenario(5, 1, 30, "os1-64");
-  c.dataset.slices = 4;
-  c.sensor.columns = 512;
-  c.scene.clutter.count = 0;
-  c.scene.subject.min_distance_m = 5;
-  c.scene.subject.max_distance_m = 8;
-  c.scene.subject.actions = {"walk"};
+  bml::sim::GeneratorConfig c = controller_scenario(5, 1, 30);
   c.scene.occlusion.schedule = {0.0, 0.0, 1.5, 0.5};
-  c.scene.occlusion.probe_every = 2;
   bml::sim::GenerateOptions o;
   o.out = dir / "sched";
   bml::sim::generate(c, o);
@@ -134,17 +128,11 @@ TEST(OcclusionController, ScheduleChangesTheTargetOverTime) {
 // the arm stays hidden all along, the legs and head stay in view.
 TEST(OcclusionController, JointsModeHidesTheChosenJointsForTheWholeSequence) {
   const auto dir = bml::test::scratch_dir();
-  bml::sim::GeneratorConfig c = bml::test::small_scenario(6, 1, 20, "os1-64");
-  c.dataset.slices = 4;
-  c.sensor.columns = 1024;
-  c.scene.clutter.count = 0;
-  c.scene.subject.min_distance_m = 5;
+  bml::sim::GeneratorConfig c = controller_scenario(6, 1, 20, 1024);
   c.scene.subject.max_distance_m = 7;
-  c.scene.subject.actions = {"walk"};
   c.scene.occlusion.mode = "joints";
   c.scene.occlusion.joints = {"left_elbow", "left_wrist", "left_hand"};
   c.scene.occlusion.target = 0.15;
-  c.scene.occlusion.probe_every = 2;
   bml::scenes::validate(c.scene);
   bml::sim::GenerateOptions o;
   o.out = dir / "joints";
