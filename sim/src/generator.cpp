@@ -403,9 +403,9 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       {"world_from_body", npy::Array::from_double({4, 4}, matrix_values(layout.world_from_body))},
   };
   if (!c.scene.occlusion.schedule.empty()) {
-    std::vector<double> targets;
-    for (int f = 0; f < frames; ++f) targets.push_back(pieces[piece_of(f * period)].target);
-    motion_npz["occlusion_target"] = npy::Array::from_double({T}, targets);
+    std::vector<double> per_frame;
+    for (int f = 0; f < frames; ++f) per_frame.push_back(pieces[piece_of(f * period)].target);
+    motion_npz["occlusion_target"] = npy::Array::from_double({T}, per_frame);
   }
   if (segmenter) {
     motion_npz["crop_precision"] = npy::Array::from_double({T}, crop_precision);
