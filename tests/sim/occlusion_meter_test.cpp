@@ -58,16 +58,24 @@ bml::sim::GeneratorConfig controller_scenario(uint64_t seed, int sequences, int 
   return c;
 }
 
+// Generates `c` into a fresh scratch folder and returns every sequence's motion.npz.
+std::vector<bml::npy::Archive> generated_motions(const bml::sim::GeneratorConfig& c) {
+  bml::sim::GenerateOptions o;
+  o.out = bml::test::scratch_dir() / "data";
+  bml::sim::generate(c, o);
+  std::vector<bml::npy::Archive> motions;
+  for (int s = 0; s < c.dataset.sequences; ++s)
+    motions.push_back(bml::npy::load_npz(o.out / bml::sim::sequence_name(static_cast<uint64_t>(s)) / "motion.npz"));
+  return motions;
+}
+
 TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
-  const auto dir = bml::test::scratch_dir();
   bml::sim::GeneratorConfig c = controller_scenario(3, 2, 6);
   c.output.frame_pcd = true;
   c.scene.occlusion.target = 0.4;
-  bml::sim::GenerateOptions o;
-  o.out = dir / "occ";
-  bml::sim::generate(c, o);
+  const auto motions = generated_motions(c);
   for (int s = 0; s < 2; ++s) {
-    const auto m = bml::npy::load_npz(dir / "occ" / bml::sim::sequence_name(s) / "motion.npz");
+    const auto& m = motions[static_cast<size_t>(s)];
     double mean = 0;
     const auto occ = m.at("occlusion").as_double();
     for (double v : occ) mean += v / occ.size();
@@ -78,16 +86,13 @@ TEST(OcclusionController, ReachesTheTargetWithinTolerance) {
 // The passing mode hits its target too: a panel crossing the line of sight, its width bisected.
 // Occlusion comes and goes with the panel, rather than holding steady as behind a wall.
 TEST(OcclusionController, PassingPanelReachesTheTargetWithinTolerance) {
-  const auto dir = bml::test::scratch_dir();
   bml::sim::GeneratorConfig c = controller_scenario(4, 2, 10);
   c.scene.occlusion.target = 0.3;
   c.scene.occlusion.mode = "passing";
   c.scene.occlusion.probe_every = 1;
-  bml::sim::GenerateOptions o;
-  o.out = dir / "pass";
-  bml::sim::generate(c, o);
+  const auto motions = generated_motions(c);
   for (int s = 0; s < 2; ++s) {
-    const auto m = bml::npy::load_npz(dir / "pass" / bml::sim::sequence_name(s) / "motion.npz");
+    const auto& m = motions[static_cast<size_t>(s)];
     const auto occ = m.at("occlusion").as_double();
     double mean = 0, lo = 1, hi = 0;
     for (double v : occ) mean += v / occ.size(), lo = std::min(lo, v), hi = std::max(hi, v);
@@ -98,13 +103,9 @@ TEST(OcclusionController, PassingPanelReachesTheTargetWithinTolerance) {
 
 // A schedule: no occlusion for 1.5 s, then 0.5; one wall per piece, each present in its piece only.
 TEST(OcclusionController, ScheduleChangesTheTargetOverTime) {
-  const auto dir = bml::test::scratch_dir();
   bml::sim::GeneratorConfig c = controller_scenario(5, 1, 30);
   c.scene.occlusion.schedule = {0.0, 0.0, 1.5, 0.5};
-  bml::sim::GenerateOptions o;
-  o.out = dir / "sched";
-  bml::sim::generate(c, o);
-  const auto m = bml::npy::load_npz(dir / "sched" / bml::sim::sequence_name(0) / "motion.npz");
+  const auto m = generated_motions(c).at(0);
   const auto occ = m.at("occlusion").as_double();
   const auto target = m.at("occlusion_target").as_double();
   const auto time = m.at("timestamps").as_double();
@@ -127,17 +128,13 @@ TEST(OcclusionController, ScheduleChangesTheTargetOverTime) {
 // Mode joints: a panel keeps itself between the sensor and the left arm while the subject walks:
 // the arm stays hidden all along, the legs and head stay in view.
 TEST(OcclusionController, JointsModeHidesTheChosenJointsForTheWholeSequence) {
-  const auto dir = bml::test::scratch_dir();
   bml::sim::GeneratorConfig c = controller_scenario(6, 1, 20, 1024);
   c.scene.subject.max_distance_m = 7;
   c.scene.occlusion.mode = "joints";
   c.scene.occlusion.joints = {"left_elbow", "left_wrist", "left_hand"};
   c.scene.occlusion.target = 0.15;
   bml::scenes::validate(c.scene);
-  bml::sim::GenerateOptions o;
-  o.out = dir / "joints";
-  bml::sim::generate(c, o);
-  const auto m = bml::npy::load_npz(dir / "joints" / bml::sim::sequence_name(0) / "motion.npz");
+  const auto m = generated_motions(c).at(0);
   const auto occ = m.at("occlusion").as_double();
   const auto vis = m.at("part_visibility").as_double();
   double mean = 0;
