@@ -14,6 +14,7 @@ bml_add_module(bodies
     src/makehuman_body.cpp
     src/mjcf_humanoid.cpp
     src/motion_clip.cpp
+    src/heading.cpp
     src/bvh_reader.cpp
     src/retarget.cpp
     src/amass_reader.cpp

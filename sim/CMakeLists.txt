@@ -17,6 +17,7 @@ bml_add_module(dataset DIR ${CMAKE_CURRENT_SOURCE_DIR}/dataset
 bml_add_module(sim
   SOURCES
     src/world.cpp
+    src/skinned_actor.cpp
     src/occlusion_meter.cpp
     src/generator.cpp
     src/human_segmenter.cpp

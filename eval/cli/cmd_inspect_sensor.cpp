@@ -111,7 +111,8 @@ void draw(const bs::SensorModel& m, const bs::PointFrame& f, const std::string& 
   c.text(20 + view, y0 + 20, "top-down, 50 m square, colour = class", {60, 60, 60}, 11);
   int line = 1;
   for (auto cls : {bs::SemanticClass::Human, bs::SemanticClass::Ground, bs::SemanticClass::StaticOccluder,
-                   bs::SemanticClass::DynamicOccluder, bs::SemanticClass::Wall}) {
+                   bs::SemanticClass::DynamicOccluder, bs::SemanticClass::Wall,
+                   bs::SemanticClass::Pedestrian}) {
     const double ty = y0 + 20 + 18 * line++;
     c.rect(20 + view, ty - 9, 10, 10, bml::label_color(static_cast<int>(cls)), true);
     c.text(36 + view, ty, std::string(bs::semantic_class_name(cls)), {60, 60, 60}, 11);

@@ -110,7 +110,7 @@ json viewer_file(const fs::path& data, const std::string& sequence, const std::v
            {"parents", {-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21}},
            {"label_names",
             {{"0", "none"}, {"1", "human"}, {"2", "ground"}, {"3", "static occluder"},
-             {"4", "dynamic occluder"}, {"5", "wall"}}},
+             {"4", "dynamic occluder"}, {"5", "wall"}, {"6", "pedestrian"}}},
            {"models", names},
            {"frames", json::array()}};
   for (size_t f = 0; f < frames; ++f) {

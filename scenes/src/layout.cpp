@@ -109,6 +109,32 @@ Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, 
     l.occluders.push_back(b);
     ++i;
   }
+
+  // Pedestrians: started around the sensor, headed so that their line misses the subject's area.
+  Stream walkers = rng.child("pedestrians");
+  const auto& ps = scene.pedestrians;
+  const double clear = kSubjectArea + ps.keep_out_m;
+  for (int i = 0, tries = 0; i < ps.count && tries < 100 * (ps.count + 1); ++tries) {
+    const double r = walkers.uniform(ps.min_radius_m, ps.max_radius_m);
+    const double a = walkers.uniform(-M_PI, M_PI);
+    const double yaw = walkers.uniform(-M_PI, M_PI);
+    Stream shape_k = walkers.child("shape/" + std::to_string(tries));
+    const double offset = walkers.uniform(0.0, 5.0);
+    const Eigen::Vector2d p(r * std::cos(a), r * std::sin(a));
+    // Its heading line's closest approach to the subject's start (its own start when behind it).
+    const Eigen::Vector2d to = start.head<2>() - p, d(std::cos(yaw), std::sin(yaw));
+    const double along = std::max(0.0, to.dot(d));
+    if ((to - along * d).norm() < clear + (ps.path == "random_walk" ? kSubjectArea : 0.0)) continue;
+    Pedestrian w;
+    w.name = "pedestrian_" + std::to_string(i);
+    // body_to_world() turns the body's forward (+Z) into world +X; the yaw then heads it along d.
+    w.world_from_body = yaw_at(Eigen::Vector3d(p.x(), p.y(), 0.0), yaw) * bodies::body_to_world();
+    w.beta = ps.random_shape ? bodies::sample_beta(shape_k) : Eigen::VectorXd::Zero(10);
+    w.reflectivity = ps.reflectivity;
+    w.time_offset_s = offset;
+    l.pedestrians.push_back(w);
+    ++i;
+  }
   return l;
 }
 

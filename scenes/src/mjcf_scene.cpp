@@ -126,6 +126,15 @@ MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
       "    <body name=\"subject_proxy\" mocap=\"true\" pos=\"{:.9g} {:.9g} {:.9g}\">\n"
       "      <geom type=\"capsule\" size=\"0.2\" fromto=\"0 0 -{:.6g} 0 0 {:.6g}\"/>\n    </body>\n",
       p.x(), p.y(), proxy_z, o.subject_height_m / 2 - 0.2, o.subject_height_m / 2 - 0.2);
+  // Pedestrians' proxies, moved with their pelvis the same way.
+  for (const auto& w : layout.pedestrians) {
+    const Eigen::Vector3d q = w.world_from_body.translation();
+    xml += fmt::format(
+        "    <body name=\"{}_proxy\" mocap=\"true\" pos=\"{:.9g} {:.9g} {:.9g}\">\n"
+        "      <geom type=\"capsule\" size=\"0.2\" fromto=\"0 0 -{:.6g} 0 0 {:.6g}\"/>\n    </body>\n",
+        w.name, q.x(), q.y(), terrain.height(q.x(), q.y()) + o.subject_height_m / 2, o.subject_height_m / 2 - 0.2,
+        o.subject_height_m / 2 - 0.2);
+  }
   xml += "  </worldbody>\n</mujoco>\n";
   scene.xml = std::move(xml);
   return scene;

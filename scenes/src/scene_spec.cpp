@@ -27,6 +27,10 @@ void validate(const SceneSpec& s) {
   if (s.clutter.min_radius_m > s.clutter.max_radius_m)
     fail("clutter.min_radius_m is above clutter.max_radius_m");
   if (s.clutter.min_size_m > s.clutter.max_size_m) fail("clutter.min_size_m is above clutter.max_size_m");
+  if (s.pedestrians.min_radius_m > s.pedestrians.max_radius_m)
+    fail("pedestrians.min_radius_m is above pedestrians.max_radius_m");
+  if (s.pedestrians.count > 0 && s.pedestrians.motion == "bvh" && s.pedestrians.motion_file.empty())
+    fail("pedestrians.motion_file: needed for motion: bvh");
   if (s.subject.min_distance_m > s.subject.max_distance_m)
     fail("subject.min_distance_m is above subject.max_distance_m");
   if (s.mount.min_height_m > s.mount.max_height_m) fail("mount.min_height_m is above mount.max_height_m");

@@ -16,6 +16,8 @@ std::string_view semantic_class_name(SemanticClass c) {
       return "dynamic_occluder";
     case SemanticClass::Wall:
       return "wall";
+    case SemanticClass::Pedestrian:
+      return "pedestrian";
   }
   return "unknown";
 }

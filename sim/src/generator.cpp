@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <bml/bodies/heading.hpp>
 #include <bml/bodies/procedural_motion.hpp>
 #include <bml/bodies/retarget.hpp>
 #include <bml/bodies/skeleton.hpp>
@@ -55,6 +56,10 @@ void validate_generator_config(const GeneratorConfig& c) {
   validate(c.crop.segmenter);
   (void)bodies::load_body(c.scene.subject.body);
   for (const auto& a : c.scene.subject.actions) (void)bodies::parse_action(a);
+  if (c.scene.pedestrians.count > 0) {
+    (void)bodies::load_body(c.scene.pedestrians.body);
+    for (const auto& a : c.scene.pedestrians.actions) (void)bodies::parse_action(a);
+  }
   if (c.scene.occlusion.target >= 0 && c.scene.occlusion.target > 0.9)
     throw InputError("scene.occlusion.target: must be at most 0.9");
 }
@@ -98,6 +103,46 @@ bodies::MotionClip subject_motion(const GeneratorConfig& c, const bodies::Skinne
   o.rest_joints = rest;
   o.foot_joint_height = foot;
   return bodies::procedural_motion(o, c.dataset.seed, index).clip;
+}
+
+// Each pedestrian's body and motion: procedural with its own seed, or the shared BVH file from the
+// pedestrian's offset on.
+std::vector<PedestrianMotion> pedestrian_motions(const GeneratorConfig& c, const scenes::Layout& layout,
+                                                 double seconds, uint64_t index) {
+  const auto& ps = c.scene.pedestrians;
+  std::vector<PedestrianMotion> out;
+  if (layout.pedestrians.empty()) return out;
+  const auto body = bodies::load_body(ps.body);
+  std::optional<bodies::MotionClip> file;
+  for (size_t k = 0; k < layout.pedestrians.size(); ++k) {
+    const auto& w = layout.pedestrians[k];
+    const bodies::Skinner skinner = body->skinner(w.beta);
+    const bodies::Joints& rest = skinner.rest_joints();
+    const double foot = bodies::foot_joint_height(rest, skinner.rest_vertices());
+    if (ps.motion == "bvh") {
+      if (!file) {
+        bodies::RetargetOptions o;
+        o.rest_joints = rest;
+        o.foot_joint_height = foot;
+        o.fps = c.scene.subject.motion_fps;
+        file = bodies::load_bvh_motion(ps.motion_file.resolved, o).clip;
+      }
+      const int first = std::clamp(static_cast<int>(std::lround(w.time_offset_s * file->fps)), 0,
+                                   std::max(0, file->frames() - 1 - static_cast<int>(seconds * file->fps)));
+      out.push_back({body, bodies::setting_off_forward(bodies::slice(*file, first, file->frames() - first))});
+      continue;
+    }
+    bodies::ProceduralOptions o;
+    o.fps = c.scene.subject.motion_fps;
+    o.duration = seconds;
+    o.path = bodies::parse_path(ps.path);
+    for (const auto& a : ps.actions) o.actions.push_back(bodies::parse_action(a));
+    o.rest_joints = rest;
+    o.foot_joint_height = foot;
+    const uint64_t seed = hash64("pedestrians/" + std::to_string(k), c.dataset.seed);
+    out.push_back({body, bodies::setting_off_forward(bodies::procedural_motion(o, seed, index).clip)});
+  }
+  return out;
 }
 
 dataset::PointCloud to_cloud(const sensors::PointFrame& f) {
@@ -151,7 +196,8 @@ std::vector<ControlPiece> control_pieces(const scenes::SceneSpec& scene) {
 // present during its piece only.
 std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
                                   const std::shared_ptr<const bodies::BodyModel>& body,
-                                  const bodies::MotionClip& motion, const std::vector<ControlPiece>& pieces,
+                                  const bodies::MotionClip& motion, const std::vector<PedestrianMotion>& walkers,
+                                  const std::vector<ControlPiece>& pieces,
                                   const std::vector<double>& sizes,
                                   const std::vector<std::pair<double, Eigen::Vector3d>>& targets) {
   for (size_t k = 0; k < pieces.size(); ++k) {
@@ -165,7 +211,7 @@ std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layou
     layout.occluders.push_back(o);
   }
   return std::make_unique<World>(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity,
-                                 c.scene.subject.reflectivity);
+                                 c.scene.subject.reflectivity, walkers);
 }
 
 }  // namespace
@@ -213,6 +259,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   const int frames = c.dataset.frames;
   const bodies::MotionClip motion =
       subject_motion(c, body->skinner(layout.beta), (frames + 1) * period, index);
+  const std::vector<PedestrianMotion> walkers = pedestrian_motions(c, layout, (frames + 1) * period, index);
   const auto sensor_pose = [&](double) { return layout.world_from_sensor; };
 
   lap.to(tm_.setup);
@@ -222,7 +269,8 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   // Mode joints: the chosen joints' centre, four times per frame, for the panel to follow.
   std::vector<std::pair<double, Eigen::Vector3d>> targets;
   if (!pieces.empty() && c.scene.occlusion.mode == "joints") {
-    const World free(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity, c.scene.subject.reflectivity);
+    const World free(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity, c.scene.subject.reflectivity,
+                     walkers);
     for (int q = 0; q <= 4 * frames; ++q) {
       const double t = 0.25 * q * period;
       const bodies::Joints j = free.joints_world(t);
@@ -246,7 +294,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       if (!p.done) p.size = it == 0 ? 0.0 : 0.5 * (p.lo + p.hi);
       sizes.push_back(p.done ? p.best : p.size);
     }
-    auto w = make_world(c, layout, body, motion, pieces, sizes, targets);
+    auto w = make_world(c, layout, body, motion, walkers, pieces, sizes, targets);
     OcclusionMeter meter(schedule, std::min(c.dataset.slices, 8));
     std::vector<double> sum(pieces.size(), 0.0);
     std::vector<int> n(pieces.size(), 0);
@@ -280,7 +328,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   const double wall = pieces.size() == 1 ? pieces[0].best : 0.0;
 
   lap.to(tm_.control);
-  auto world = make_world(c, layout, body, motion, pieces, sizes, targets);
+  auto world = make_world(c, layout, body, motion, walkers, pieces, sizes, targets);
   OcclusionMeter meter(schedule, c.dataset.slices);
   sensors::Sweep sweep(schedule, &noise);
   const std::vector<uint8_t> dropped = drop_flags(c.scene.frame_drops, frames, seed, index);
@@ -295,7 +343,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   if (c.crop.method == "segmented") segmenter.emplace(c.crop.segmenter, world->joints_world(0.0).row(0).transpose());
   std::vector<double> crop_precision, crop_recall;
 
-  std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility;
+  std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility, walker_joints;
   std::vector<int64_t> points, human_points;
   std::vector<std::string> files;
   for (int f = 0; f < frames; ++f) {
@@ -371,6 +419,11 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
         joints.push_back(ps[d]);
       }
     }
+    for (size_t k = 0; k < world->pedestrian_count(); ++k) {
+      const bodies::Joints j = world->pedestrian_joints_world(k, tm);
+      for (int r = 0; r < bodies::kNumJoints; ++r)
+        for (int d = 0; d < 3; ++d) walker_joints.push_back(j(r, d));
+    }
     const bodies::Pose p = world->pose_at(tm);
     poses.insert(poses.end(), p.data(), p.data() + p.size());
     const Eigen::Vector3d tr = world->trans_at(tm);
@@ -407,6 +460,9 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     for (int f = 0; f < frames; ++f) per_frame.push_back(pieces[piece_of(f * period)].target);
     motion_npz["occlusion_target"] = npy::Array::from_double({T}, per_frame);
   }
+  if (world->pedestrian_count() > 0)
+    motion_npz["pedestrian_joints_world"] =
+        npy::Array::from_double({T, world->pedestrian_count(), 24, 3}, walker_joints);
   if (segmenter) {
     motion_npz["crop_precision"] = npy::Array::from_double({T}, crop_precision);
     motion_npz["crop_recall"] = npy::Array::from_double({T}, crop_recall);
@@ -430,6 +486,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
                                                   : "wall_height_m",
              wall},
             {"subject_distance_m", layout.subject_distance_m},
+            {"pedestrians", layout.pedestrians.size()},
             {"files", json::array()}};
   if (!c.scene.occlusion.schedule.empty()) {
     meta["occlusion_schedule"] = json::array();

@@ -1,6 +1,7 @@
 #include "bml/sim/world.hpp"
 
 #include <mujoco/mujoco.h>
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <mutex>
 
 #include "bml/core/error.hpp"
+#include "skinned_actor.hpp"
 
 namespace bml::sim {
 
@@ -77,14 +79,17 @@ sensors::TriangleMesh body_mesh(const bodies::BodyModel& body, const bodies::Ver
 
 World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyModel> body,
              bodies::MotionClip motion, double physics_hz, double ground_reflectivity,
-             double subject_reflectivity)
+             double subject_reflectivity, std::vector<PedestrianMotion> pedestrians)
     : layout_(layout),
-      body_(std::move(body)),
-      motion_(scenes::on_terrain(motion, layout.terrain, layout.world_from_body)),
-      skinner_(body_->skinner(layout.beta)),
       full_(std::make_unique<sensors::RayCaster>()),
       subject_(std::make_unique<sensors::RayCaster>()) {
-  if (motion_.frames() < 1) throw InputError("world: the subject's motion has no frames");
+  if (motion.frames() < 1) throw InputError("world: the subject's motion has no frames");
+  if (pedestrians.size() != layout_.pedestrians.size())
+    throw InputError(fmt::format("world: {} pedestrian motions for {} pedestrians in the layout", pedestrians.size(),
+                                 layout_.pedestrians.size()));
+  subject_actor_ = std::make_unique<SkinnedActor>(
+      std::move(body), layout.beta, scenes::on_terrain(motion, layout.terrain, layout.world_from_body),
+      layout.world_from_body);
   scenes::MjcfSceneOptions mjcf;
   mjcf.timestep_s = 1.0 / physics_hz;
   physics_ = std::make_unique<Physics>(scenes::scene_mjcf(layout_, mjcf));
@@ -127,21 +132,38 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
     }
   }
 
+  // Pedestrians: deforming meshes in the full caster only, occluders of the subject.
+  for (size_t k = 0; k < layout_.pedestrians.size(); ++k) {
+    const auto& w = layout_.pedestrians[k];
+    if (pedestrians[k].motion.frames() < 1) throw InputError("world: " + w.name + "'s motion has no frames");
+    Walker walker;
+    walker.actor = std::make_unique<SkinnedActor>(
+        pedestrians[k].body, w.beta, scenes::on_terrain(pedestrians[k].motion, layout_.terrain, w.world_from_body),
+        w.world_from_body);
+    sensors::SurfaceLabels labels{sensors::SemanticClass::Pedestrian, instance++, static_cast<float>(w.reflectivity), {}, {}};
+    walker.geometry = full_->add_deforming_mesh(
+        body_mesh(walker.actor->body(), walker.actor->skinner().rest_vertices()), labels);
+    const int id = mj_name2id(physics_->model, mjOBJ_BODY, (w.name + "_proxy").c_str());
+    walker.mocap = id >= 0 ? physics_->model->body_mocapid[id] : -1;
+    pedestrians_.push_back(std::move(walker));
+  }
+
   // The subject: a deforming mesh with per-vertex body parts, in both casters.
+  const bodies::BodyModel& subject_body = subject_actor_->body();
   sensors::SurfaceLabels human{
       sensors::SemanticClass::Human, 0, static_cast<float>(subject_reflectivity), {}, {}};
-  human.vertex_part.assign(body_->parts().begin(), body_->parts().end());
+  human.vertex_part.assign(subject_body.parts().begin(), subject_body.parts().end());
   // Per-part materials of the layout: one value for the whole surface when they agree.
   const auto& parts = layout_.part_reflectivity;
   if (parts.size() == static_cast<size_t>(bodies::kNumJoints)) {
     if (std::all_of(parts.begin(), parts.end(), [&](double r) { return r == parts.front(); })) {
       human.reflectivity = static_cast<float>(parts.front());
     } else {
-      for (int part : body_->parts())
+      for (int part : subject_body.parts())
         human.vertex_reflectivity.push_back(static_cast<float>(parts.at(static_cast<size_t>(part))));
     }
   }
-  const auto rest = body_mesh(*body_, skinner_.rest_vertices());
+  const auto rest = body_mesh(subject_body, subject_actor_->skinner().rest_vertices());
   subject_in_full_ = full_->add_deforming_mesh(rest, human);
   subject_alone_ = subject_->add_deforming_mesh(rest, human);
   vertices_.resize(rest.vertices.size());
@@ -151,67 +173,23 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
 World::~World() = default;
 
 bodies::Pose World::pose_at(double t) const {
-  const int f = std::clamp(static_cast<int>(std::lround(t * motion_.fps)), 0, motion_.frames() - 1);
-  return motion_.pose(f);
+  return subject_actor_->motion().pose(subject_actor_->nearest_frame(t));
 }
 
 Eigen::Vector3d World::trans_at(double t) const {
-  const int f = std::clamp(static_cast<int>(std::lround(t * motion_.fps)), 0, motion_.frames() - 1);
-  return motion_.trans.row(f).transpose();
+  return subject_actor_->motion().trans.row(subject_actor_->nearest_frame(t)).transpose();
 }
 
 bodies::Joints World::joints_world(double t) const {
-  // FK of the same motion frame as pose_at(t), so that poses and joints agree exactly.
-  const int f = std::clamp(static_cast<int>(std::lround(t * motion_.fps)), 0, motion_.frames() - 1);
-  const bodies::Joints j = skinner_.pose(motion_.pose(f), motion_.trans.row(f).transpose()).joints;
-  bodies::Joints out;
-  for (int k = 0; k < bodies::kNumJoints; ++k)
-    out.row(k) = (layout_.world_from_body * j.row(k).transpose()).transpose();
-  return out;
+  return subject_actor_->joints_world(t);
 }
 
-const World::Posed& World::posed(int frame) {
-  // Slices of one sweep (and the sweeps of one frame) reuse a handful of motion frames.
-  for (const auto& p : posed_cache_)
-    if (p.frame == frame) return p;
-  Posed p{frame, skinner_.pose(motion_.pose(frame), motion_.trans.row(frame).transpose()), {}};
-  for (Eigen::Index i = 0; i < p.body.vertices.rows(); ++i) p.box.extend(p.body.vertices.row(i).transpose());
-  posed_cache_.push_back(std::move(p));
-  return posed_cache_.back();
+bodies::Joints World::pedestrian_joints_world(size_t k, double t) const {
+  return pedestrians_.at(k).actor->joints_world(t);
 }
 
 Eigen::AlignedBox3d World::subject_bounds(double t0, double t1) {
-  while (posed_cache_.size() > 14) posed_cache_.pop_front();
-  const double last = static_cast<double>(motion_.frames() - 1);
-  const int f0 = static_cast<int>(std::floor(std::clamp(t0 * motion_.fps, 0.0, last)));
-  const int f1 = static_cast<int>(std::ceil(std::clamp(t1 * motion_.fps, 0.0, last)));
-  // Blended vertices stay inside the union of the boxes of the frames around them.
-  Eigen::AlignedBox3d body;
-  for (int f = f0; f <= f1; ++f) body.extend(posed(f).box);
-  Eigen::AlignedBox3d world;
-  for (int k = 0; k < 8; ++k) {
-    world.extend(layout_.world_from_body * body.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
-  }
-  return world;
-}
-
-void World::skin(double t) {
-  // Evict here, never inside posed(): the two references below must stay valid.
-  while (posed_cache_.size() > 14) posed_cache_.pop_front();
-  const double x = std::clamp(t * motion_.fps, 0.0, static_cast<double>(motion_.frames() - 1));
-  const int f0 = static_cast<int>(std::floor(x)), f1 = std::min(f0 + 1, motion_.frames() - 1);
-  const double w = x - f0;
-  const bodies::PosedBody& a = posed(f0).body;
-  const bodies::PosedBody& b = posed(f1).body;
-  const Eigen::Matrix3d R = layout_.world_from_body.linear();
-  const Eigen::Vector3d T = layout_.world_from_body.translation();
-  for (Eigen::Index i = 0; i < a.vertices.rows(); ++i) {
-    const Eigen::Vector3d p = (1.0 - w) * a.vertices.row(i).transpose() + w * b.vertices.row(i).transpose();
-    const Eigen::Vector3d q = R * p + T;
-    for (int d = 0; d < 3; ++d) vertices_[3 * i + d] = static_cast<float>(q[d]);
-  }
-  full_->update_vertices(subject_in_full_, vertices_.data());
-  subject_->update_vertices(subject_alone_, vertices_.data());
+  return subject_actor_->bounds(t0, t1);
 }
 
 void World::pose(double t) {
@@ -223,19 +201,34 @@ void World::pose(const sensors::Slice& slice) {
 }
 
 void World::pose(double t, const sensors::Slice* slice) {
-  const bool visible = !slice || slice->may_reach(subject_bounds(t, t));
+  // Skinned people are skinned only for slices whose rays can reach them.
+  const bool visible = !slice || slice->may_reach(subject_actor_->bounds(t, t));
   full_->set_enabled(subject_in_full_, visible);
   subject_->set_enabled(subject_alone_, visible);
-  if (visible) skin(t);
-  // The kinematic proxy follows the pelvis.
-  if (physics_->proxy_mocap >= 0) {
-    const int f = std::clamp(static_cast<int>(std::floor(t * motion_.fps)), 0, motion_.frames() - 1);
-    const Eigen::Vector3d pelvis = layout_.world_from_body * posed(f).body.joints.row(0).transpose();
-    double* m = physics_->data->mocap_pos + 3 * physics_->proxy_mocap;
+  if (visible) {
+    subject_actor_->skin(t, vertices_.data());
+    full_->update_vertices(subject_in_full_, vertices_.data());
+    subject_->update_vertices(subject_alone_, vertices_.data());
+  }
+  for (auto& w : pedestrians_) {
+    const bool seen = !slice || slice->may_reach(w.actor->bounds(t, t));
+    full_->set_enabled(w.geometry, seen);
+    if (!seen) continue;
+    w.vertices.resize(static_cast<size_t>(w.actor->skinner().rest_vertices().rows()) * 3);
+    w.actor->skin(t, w.vertices.data());
+    full_->update_vertices(w.geometry, w.vertices.data());
+  }
+  // The kinematic proxies follow the pelvis, standing on the ground.
+  const double half = scenes::MjcfSceneOptions{}.subject_height_m / 2;
+  const auto place_proxy = [&](int mocap, const Eigen::Vector3d& pelvis) {
+    double* m = physics_->data->mocap_pos + 3 * mocap;
     m[0] = pelvis.x();
     m[1] = pelvis.y();
-    m[2] = layout_.terrain.height(pelvis.x(), pelvis.y()) + scenes::MjcfSceneOptions{}.subject_height_m / 2;
-  }
+    m[2] = layout_.terrain.height(pelvis.x(), pelvis.y()) + half;
+  };
+  if (physics_->proxy_mocap >= 0) place_proxy(physics_->proxy_mocap, subject_actor_->pelvis_world(t));
+  for (auto& w : pedestrians_)
+    if (w.mocap >= 0) place_proxy(w.mocap, w.actor->pelvis_world(t));
   place_rigid(t);
 }
 

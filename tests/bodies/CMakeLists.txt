@@ -9,6 +9,7 @@ bml_add_test(mjcf_humanoid_test.cpp LIBS bml::bodies mujoco::mujoco)
 bml_add_test(torch_body_test.cpp LIBS bml::bodies_torch)
 
 bml_add_test(motion_clip_test.cpp LIBS bml::bodies)
+bml_add_test(heading_test.cpp LIBS bml::bodies)
 bml_add_test(bvh_reader_test.cpp LIBS bml::bodies)
 # assimp is linked for the test that cross-checks the BVH reader against it.
 bml_add_test(bvh_assimp_test.cpp LIBS bml::bodies assimp::assimp)

@@ -120,3 +120,44 @@ TEST(Layout, KinematicOccluderFollowsItsPathBackAndForth) {
 }
 
 }  // namespace
+
+namespace {
+
+// Pedestrians start within their radii, headed so that their line misses the subject's area, and
+// adding them leaves every other draw of the layout as it was.
+TEST(Layout, PedestriansStartAroundTheSensorAndHeadPastTheSubject) {
+  auto s = spec();
+  const bml::sensors::SensorSpec sensor;
+  const auto without = bml::scenes::sample_layout(s, sensor, 4, 2);
+  EXPECT_TRUE(without.pedestrians.empty());
+  s.pedestrians.count = 6;
+  s.pedestrians.min_radius_m = 5;
+  s.pedestrians.max_radius_m = 15;
+  for (uint64_t i = 0; i < 10; ++i) {
+    const auto l = bml::scenes::sample_layout(s, sensor, 4, i);
+    ASSERT_EQ(l.pedestrians.size(), 6u);
+    const Eigen::Vector2d subject = l.world_from_body.translation().head<2>();
+    for (const auto& w : l.pedestrians) {
+      const Eigen::Vector2d p = w.world_from_body.translation().head<2>();
+      EXPECT_GE(p.norm(), 5 - 1e-9);
+      EXPECT_LE(p.norm(), 15 + 1e-9);
+      // The body's forward (+Z) in the world, and the line's closest approach to the subject.
+      const Eigen::Vector2d d = (w.world_from_body.linear() * Eigen::Vector3d::UnitZ()).head<2>();
+      EXPECT_NEAR(d.norm(), 1.0, 1e-9);
+      const Eigen::Vector2d to = subject - p;
+      const double along = std::max(0.0, to.dot(d));
+      EXPECT_GE((to - along * d).norm(), 4.0 + s.pedestrians.keep_out_m - 1e-9);
+      EXPECT_EQ(w.beta.size(), l.beta.size());
+    }
+  }
+  const auto with = bml::scenes::sample_layout(s, sensor, 4, 2);
+  EXPECT_TRUE(with.world_from_body.isApprox(without.world_from_body));
+  EXPECT_TRUE(with.world_from_sensor.isApprox(without.world_from_sensor));
+  ASSERT_EQ(with.occluders.size(), without.occluders.size());
+  for (size_t i = 0; i < with.occluders.size(); ++i)
+    EXPECT_TRUE(with.occluders[i].world_from_base.isApprox(without.occluders[i].world_from_base));
+  s.pedestrians.min_radius_m = 20;
+  EXPECT_THROW(bml::scenes::validate(s), bml::InputError);
+}
+
+}  // namespace

@@ -141,3 +141,27 @@ TEST(MjcfScene, BoxesRestOnTheTerrainsHeightField) {
 }
 
 }  // namespace
+
+namespace {
+
+// Each pedestrian has a mocap proxy like the subject's, standing where the layout started it.
+TEST(MjcfScene, PedestriansHaveKinematicProxies) {
+  bml::scenes::SceneSpec s;
+  s.clutter.count = 0;
+  s.pedestrians.count = 2;
+  const auto layout = bml::scenes::sample_layout(s, bml::sensors::SensorSpec{}, 3, 0);
+  std::string error;
+  mjModel* m = load(bml::scenes::scene_mjcf(layout), error);
+  ASSERT_NE(m, nullptr) << error;
+  EXPECT_EQ(m->nmocap, 3);
+  for (const auto& w : layout.pedestrians) {
+    const int id = mj_name2id(m, mjOBJ_BODY, (w.name + "_proxy").c_str());
+    ASSERT_GE(id, 0) << w.name;
+    EXPECT_GE(m->body_mocapid[id], 0);
+    EXPECT_NEAR(m->body_pos[3 * id], w.world_from_body.translation().x(), 1e-6);
+    EXPECT_NEAR(m->body_pos[3 * id + 1], w.world_from_body.translation().y(), 1e-6);
+  }
+  mj_deleteModel(m);
+}
+
+}  // namespace

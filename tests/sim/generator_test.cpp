@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include <fmt/format.h>
@@ -290,6 +291,54 @@ TEST(Generator, SegmentedCropIsWrittenAndScoredAgainstTheLabels) {
   c.crop.method = "labels";
   ASSERT_TRUE(bml::sim::generate(c, options(dir / "l")).complete);
   EXPECT_FALSE(bml::npy::load_npz(dir / "l" / "seq_000000" / "motion.npz").count("crop_precision"));
+}
+
+}  // namespace
+
+namespace {
+
+// Pedestrians appear in the scans with their own class and instances, stay out of the subject's
+// crop, and their joints are written beside the subject's.
+TEST(Generator, PedestriansAreScannedLabelledAndRecorded) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 1;
+  c.sensor.model = "os1-64";
+  c.scene.clutter.count = 0;
+  c.scene.pedestrians.count = 3;
+  c.scene.pedestrians.min_radius_m = 3;
+  c.scene.pedestrians.max_radius_m = 8;
+  ASSERT_TRUE(bml::sim::generate(c, options(dir / "p")).complete);
+  const fs::path seq = dir / "p" / "seq_000000";
+  const auto motion = bml::npy::load_npz(seq / "motion.npz");
+  ASSERT_EQ(motion.at("pedestrian_joints_world").shape, (std::vector<size_t>{4, 3, 24, 3}));
+  const auto walkers = motion.at("pedestrian_joints_world").as_double();
+  std::set<int32_t> instances;
+  size_t walker_points = 0;
+  for (int f = 0; f < 4; ++f) {
+    const auto frame = bml::dataset::read_pcd(seq / "frames" / fmt::format("{:06d}.pcd", f));
+    for (size_t i = 0; i < frame.size(); ++i) {
+      if (frame.label[i] != static_cast<uint8_t>(bml::dataset::Label::kPedestrian)) continue;
+      ++walker_points;
+      instances.insert(frame.instance[i]);
+      EXPECT_EQ(frame.part[i], -1);
+    }
+    const auto human = bml::dataset::read_pcd(seq / "human" / fmt::format("{:06d}.pcd", f));
+    for (auto l : human.label) EXPECT_EQ(l, static_cast<uint8_t>(bml::dataset::Label::kHuman));
+  }
+  EXPECT_GT(walker_points, 500u);
+  EXPECT_GE(instances.size(), 2u);
+  EXPECT_EQ(instances.count(0), 0u);
+  // Each pedestrian's pelvis is where the layout started it, and moves between frames.
+  const auto layout = bml::scenes::sample_layout(c.scene, c.sensor, c.dataset.seed, 0);
+  for (size_t k = 0; k < 3; ++k) {
+    const Eigen::Vector2d start = layout.pedestrians[k].world_from_body.translation().head<2>();
+    const double* p0 = &walkers[(0 * 3 + k) * 72];
+    const double* p3 = &walkers[(3 * 3 + k) * 72];
+    EXPECT_LT((Eigen::Vector2d(p0[0], p0[1]) - start).norm(), 0.5);
+    EXPECT_GT(std::hypot(p3[0] - p0[0], p3[1] - p0[1]), 0.1);
+  }
+  EXPECT_NE(bml::read_file(seq / "sequence.json").find("\"pedestrians\": 3"), std::string::npos);
 }
 
 }  // namespace

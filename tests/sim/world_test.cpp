@@ -5,7 +5,10 @@
 #include <cmath>
 #include <fstream>
 
+#include "bml/bodies/frames.hpp"
+#include "bml/bodies/heading.hpp"
 #include "bml/bodies/procedural_motion.hpp"
+#include "bml/core/error.hpp"
 #include "bml/scenes/layout.hpp"
 #include "bml/sensors/sensor_spec.hpp"
 #include "bml/sim/occlusion_meter.hpp"
@@ -113,6 +116,71 @@ TEST(World, KinematicOccluderHidesTheSubjectWhileItPasses) {
   const double after = meter.measure(world, pose, 2, 1.95).ratio;  // 3.8 m right
   EXPECT_LT(after, 0.02);
   EXPECT_LT(crate_top(1.95), 0.05);
+}
+
+// A pedestrian walking across the line of sight, halfway to the subject, hides it while it passes
+// and not before; its surface carries its own class and instance, and the subject-only caster does
+// not see it.
+TEST(World, PedestrianHidesTheSubjectWhileWalkingPast) {
+  const bml::scenes::SceneSpec scene = bml::test::clear_view_scene();
+  const bml::sensors::SensorSpec sensor = bml::test::clear_view_sensor();
+  auto layout = bml::scenes::sample_layout(scene, sensor, 5, 0);
+  const double a = layout.subject_azimuth_rad;
+  const Eigen::Vector2d los(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  // 3 m out and 2.5 m to the right of the line of sight, walking to the left.
+  const Eigen::Vector2d start = 3 * los - 2.5 * across;
+  bml::scenes::Pedestrian w;
+  w.name = "pedestrian_0";
+  w.world_from_body = Eigen::Translation3d(start.x(), start.y(), 0) *
+                      Eigen::AngleAxisd(std::atan2(across.y(), across.x()), Eigen::Vector3d::UnitZ()) *
+                      bml::bodies::body_to_world();
+  w.beta = Eigen::VectorXd::Zero(10);
+  layout.pedestrians = {w};
+  bml::bodies::ProceduralOptions po;
+  po.duration = 4;
+  po.path = bml::bodies::PathKind::kStraight;
+  po.actions = {bml::bodies::Action::kWalk};
+  const auto body = bml::bodies::open_body();
+  std::vector<bml::sim::PedestrianMotion> walkers = {
+      {body, bml::bodies::setting_off_forward(bml::bodies::procedural_motion(po, 3, 0).clip)}};
+  EXPECT_THROW(bml::sim::World(layout, body, bml::test::idle_motion(), 500, 0.2, 0.5), bml::InputError);
+  bml::sim::World world(layout, body, bml::test::idle_motion(), 500, 0.2, 0.5, walkers);
+  ASSERT_EQ(world.pedestrian_count(), 1u);
+
+  // When its pelvis crosses the line of sight.
+  double crossing = -1;
+  for (double t = 0; t < 4 && crossing < 0; t += 0.02)
+    if ((world.pedestrian_joints_world(0, t).row(0).head<2>().transpose() - 3 * los).dot(across) > 0) crossing = t;
+  ASSERT_GT(crossing, 0.5) << "the pedestrian walks towards the line of sight";
+  const Eigen::Vector2d first = world.pedestrian_joints_world(0, 0).row(0).head<2>().transpose();
+  EXPECT_LT((first - start).norm(), 0.3);
+
+  const bml::sensors::FiringSchedule schedule(bml::sensors::resolve_sensor(sensor));
+  bml::sim::OcclusionMeter meter(schedule, 4);
+  const auto pose = [&](double) { return layout.world_from_sensor; };
+  EXPECT_LT(meter.measure(world, pose, 0, 0.0).ratio, 0.02);
+  EXPECT_GT(meter.measure(world, pose, 1, crossing).ratio, 0.2);
+
+  // A ray from the sensor to the subject's pelvis ends on the pedestrian in the full scene.
+  world.pose(crossing);
+  world.full().commit();
+  world.subject_only().commit();
+  const Eigen::Vector3d o = layout.world_from_sensor.translation();
+  const Eigen::Vector3d d = (world.joints_world(crossing).row(3).transpose() - o).normalized();  // spine1
+  bml::sensors::RayBatch ray;
+  ray.resize(1);
+  ray.ox[0] = static_cast<float>(o.x()), ray.oy[0] = static_cast<float>(o.y()), ray.oz[0] = static_cast<float>(o.z());
+  ray.dx[0] = static_cast<float>(d.x()), ray.dy[0] = static_cast<float>(d.y()), ray.dz[0] = static_cast<float>(d.z());
+  std::vector<bml::sensors::Hit> hit;
+  world.full().cast(ray, hit);
+  ASSERT_TRUE(hit[0].hit());
+  const auto labels = world.full().labels(hit[0]);
+  EXPECT_EQ(labels.semantic, bml::sensors::SemanticClass::Pedestrian);
+  EXPECT_GT(labels.instance_id, 0);
+  EXPECT_NEAR(hit[0].distance, 3.0, 0.5);
+  world.subject_only().cast(ray, hit);
+  ASSERT_TRUE(hit[0].hit());
+  EXPECT_EQ(world.subject_only().labels(hit[0]).semantic, bml::sensors::SemanticClass::Human);
 }
 
 }  // namespace

@@ -39,6 +39,16 @@ struct Occluder {
   Eigen::Isometry3d pose_at(double t, const Terrain& terrain) const;
 };
 
+// Another person in the scene, placed like the subject (world_from_body = translation * yaw *
+// body_to_world()); the simulator drives it with its own motion.
+struct Pedestrian {
+  std::string name;
+  Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd beta;
+  double reflectivity = 0.45;
+  double time_offset_s = 0.0;  // where in a shared motion file (BVH) it starts
+};
+
 struct Layout {
   Terrain terrain;  // sensor, occluders and the subject's motion stand on it
   Eigen::Isometry3d world_from_sensor = Eigen::Isometry3d::Identity();
@@ -50,6 +60,7 @@ struct Layout {
   double subject_distance_m = 0.0;
   double subject_azimuth_rad = 0.0;
   std::vector<Occluder> occluders;
+  std::vector<Pedestrian> pedestrians;
 };
 
 Layout sample_layout(const SceneSpec& scene, const sensors::SensorSpec& sensor, uint64_t seed,

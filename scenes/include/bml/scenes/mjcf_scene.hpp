@@ -1,7 +1,7 @@
 #pragma once
 // The MuJoCo model of a layout: ground plane, static occluders as fixed
 // bodies, dynamic ones as free bodies, and the subject's kinematic proxy (a
-// mocap capsule that the simulator moves with the pelvis). Mesh occluders
+// mocap capsule that the simulator moves with the pelvis), and one per pedestrian. Mesh occluders
 // collide through the convex hull of their support points; a non-flat ground is
 // a height field of the terrain's grid.
 #include <bml/scenes/layout.hpp>

@@ -101,6 +101,38 @@ struct SubjectSpec {
   }
 };
 
+// Other people walking through the scene: skinned bodies driven by a motion source, placed
+// around the sensor and headed so that their path misses the subject's area.
+struct PedestrianSpec {
+  int count = 0;
+  double min_radius_m = 3.0;
+  double max_radius_m = 20.0;
+  std::string body = "open";
+  std::string motion = "procedural";
+  cfg::FilePath motion_file;
+  std::vector<std::string> actions = {"walk"};
+  std::string path = "straight";
+  double reflectivity = 0.45;
+  bool random_shape = true;
+  double keep_out_m = 1.0;  // clearance between a pedestrian's path and the subject's area
+
+  template <class V>
+  void visit(V& v) {
+    v.field("count", count, cfg::doc("number of pedestrians").range(0, 100));
+    v.field("min_radius_m", min_radius_m, cfg::doc("nearest start distance from the sensor").in("m").at_least(0));
+    v.field("max_radius_m", max_radius_m, cfg::doc("farthest start distance from the sensor").in("m").above(0));
+    v.field("body", body, cfg::doc("'open' (procedural body), an SMPL .npz path or a MakeHuman folder"));
+    v.field("motion", motion, cfg::doc("motion source").one_of({"procedural", "bvh"}));
+    v.field("motion_file", motion_file, cfg::doc("BVH file for motion: bvh (each pedestrian starts at its own offset)").existing());
+    v.field("actions", actions, cfg::doc("procedural actions to play (empty: drawn from the library)"));
+    v.field("path", path, cfg::doc("procedural path").one_of({"straight", "curved", "random_walk"}));
+    v.field("reflectivity", reflectivity, cfg::doc("skin/clothing reflectivity").range(0, 1));
+    v.field("random_shape", random_shape, cfg::doc("draw each pedestrian's beta from the shape sampler (else 0)"));
+    v.field("keep_out_m", keep_out_m,
+            cfg::doc("clearance between a pedestrian's heading line and the subject's walking area").in("m").at_least(0));
+  }
+};
+
 // Sensor mount randomisation (the sensor model itself is the sensor section).
 struct MountSpec {
   double min_height_m = 0.5;
@@ -185,6 +217,7 @@ struct SceneSpec {
   GroundSpec ground;
   std::vector<OccluderSpec> occluders;
   ClutterSpec clutter;
+  PedestrianSpec pedestrians;
   SubjectSpec subject;
   MountSpec mount;
   OcclusionSpec occlusion;
@@ -197,6 +230,7 @@ struct SceneSpec {
     v.section("ground", ground, "ground shape");
     v.list("occluders", occluders, "explicit occluders");
     v.section("clutter", clutter, "random boxes");
+    v.section("pedestrians", pedestrians, "other people walking through the scene");
     v.section("subject", subject, "the captured person");
     v.section("mount", mount, "sensor mount randomisation");
     v.section("occlusion", occlusion, "controlled occlusion");

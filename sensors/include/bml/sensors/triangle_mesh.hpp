@@ -14,6 +14,7 @@ enum class SemanticClass : uint8_t {
   StaticOccluder = 3,
   DynamicOccluder = 4,
   Wall = 5,
+  Pedestrian = 6,  // another person than the subject
 };
 std::string_view semantic_class_name(SemanticClass c);
 

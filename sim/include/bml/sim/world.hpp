@@ -1,25 +1,34 @@
 #pragma once
 // The simulated world of one sequence over time. MuJoCo holds the scene (the
 // layout's generated MJCF: ground, static occluders, free ones stepped by mj_step,
-// the subject's kinematic proxy); the subject's skinned mesh follows its motion.
-// pose(t) advances physics to t and mirrors every geometry into the ray casters.
+// the subject's and pedestrians' kinematic proxies); the subject's and the
+// pedestrians' skinned meshes follow their motions. pose(t) advances physics to
+// t and mirrors every geometry into the ray casters.
 #include <bml/bodies/body_model.hpp>
 #include <bml/bodies/motion_clip.hpp>
 #include <bml/scenes/layout.hpp>
 #include <bml/sensors/ray_caster.hpp>
 #include <bml/sensors/sweep.hpp>
-#include <deque>
 #include <memory>
 #include <optional>
 #include <vector>
 
 namespace bml::sim {
 
+class SkinnedActor;
+
+// The body and motion (flat-ground SMPL convention, like the subject's) of the layout's
+// pedestrian of the same index.
+struct PedestrianMotion {
+  std::shared_ptr<const bodies::BodyModel> body;
+  bodies::MotionClip motion;
+};
+
 class World {
  public:
   World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyModel> body,
         bodies::MotionClip motion, double physics_hz, double ground_reflectivity,
-        double subject_reflectivity);
+        double subject_reflectivity, std::vector<PedestrianMotion> pedestrians = {});
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -31,7 +40,7 @@ class World {
   // cannot reach it.
   void pose(const sensors::Slice& slice);
 
-  // Everything (ground, occluders, subject), and the subject alone (occlusion reference).
+  // Everything (ground, occluders, pedestrians, subject), and the subject alone (occlusion reference).
   sensors::RayCaster& full() { return *full_; }
   sensors::RayCaster& subject_only() { return *subject_; }
 
@@ -39,6 +48,9 @@ class World {
   Eigen::AlignedBox3d subject_bounds(double t0, double t1);
   // Subject joints at time t in the world frame (24 x 3): FK of the motion frame of pose_at(t).
   bodies::Joints joints_world(double t) const;
+  // Pedestrian k's joints at time t in the world frame (24 x 3).
+  bodies::Joints pedestrian_joints_world(size_t k, double t) const;
+  size_t pedestrian_count() const { return pedestrians_.size(); }
   // The motion's pose and translation nearest to time t.
   bodies::Pose pose_at(double t) const;
   Eigen::Vector3d trans_at(double t) const;
@@ -46,29 +58,27 @@ class World {
 
  private:
   struct Physics;
-  struct Posed {
-    int frame;
-    bodies::PosedBody body;
-    Eigen::AlignedBox3d box;  // of the vertices, body frame
+  // A pedestrian in the full caster, with its MuJoCo proxy.
+  struct Walker {
+    std::unique_ptr<SkinnedActor> actor;
+    sensors::GeometryId geometry = -1;
+    int mocap = -1;
+    std::vector<float> vertices;
   };
   void pose(double t, const sensors::Slice* slice);
-  void skin(double t);
   void place_rigid(double t);
   void move_kinematic(double t);
-  const Posed& posed(int frame);
 
   scenes::Layout layout_;
-  std::shared_ptr<const bodies::BodyModel> body_;
-  bodies::MotionClip motion_;
-  bodies::Skinner skinner_;
+  std::unique_ptr<SkinnedActor> subject_actor_;
   std::unique_ptr<sensors::RayCaster> full_, subject_;
   sensors::GeometryId subject_in_full_ = -1, subject_alone_ = -1;
   std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;    // (layout box, geometry)
   std::vector<std::pair<size_t, sensors::GeometryId>> kinematic_occluders_;  // (layout occluder, geometry)
   std::vector<std::pair<size_t, sensors::GeometryId>> scheduled_occluders_;  // present only in their window
+  std::vector<Walker> pedestrians_;
   std::unique_ptr<Physics> physics_;
   std::vector<float> vertices_;
-  std::deque<Posed> posed_cache_;
   // Rigid poses per already simulated time, so repeated slice times reuse them.
   std::vector<std::pair<double, std::vector<Eigen::Isometry3d>>> pose_cache_;
 };

@@ -16,7 +16,8 @@ enum class Label : uint8_t {
   kGround = 2,
   kStaticOccluder = 3,
   kDynamicOccluder = 4,
-  kWall = 5
+  kWall = 5,
+  kPedestrian = 6
 };
 
 struct PointCloud {
