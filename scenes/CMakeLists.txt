@@ -10,6 +10,7 @@ bml_add_module(scenes
     src/mjcf_scene.cpp
     src/mesh_asset.cpp
     src/terrain.cpp
+    src/rig.cpp
   PUBLIC_DEPS
     bml::core
     bml::bodies

@@ -49,6 +49,22 @@ void validate_generator_config(const GeneratorConfig& c) {
                                  "columns x {} sub-rays), over the cap of {}",
                                  rays, model.beams.size(), model.pattern.columns, sub_rays,
                                  c.limits.max_rays_per_frame));
+  scenes::validate(c.rig);
+  for (size_t i = 0; i < c.rig.size(); ++i) {
+    const sensors::SensorModel m = sensors::resolve_sensor(c.rig[i].sensor);
+    const double period = sensors::FiringSchedule(model).frame_period_s();
+    const double own = sensors::FiringSchedule(m).frame_period_s();
+    if (std::abs(own - period) > 1e-9 * period)
+      throw InputError(fmt::format("rig.{}.sensor.rate_hz: {} scans at {:.6g} Hz, the primary sensor at {:.6g} Hz; a "
+                                   "rig shares the primary's rate",
+                                   i, c.rig[i].name, 1.0 / own, 1.0 / period));
+    const auto& n = c.rig[i].sensor.noise;
+    const int64_t subs = n.enabled && n.footprint ? 1 + 6 * n.footprint_rings : 1;
+    const int64_t r = static_cast<int64_t>(m.beams.size()) * m.pattern.columns * subs;
+    if (r > c.limits.max_rays_per_frame)
+      throw InputError(fmt::format("limits.max_rays_per_frame: rig sensor {} casts {} rays per frame, over the cap of {}",
+                                   c.rig[i].name, r, c.limits.max_rays_per_frame));
+  }
   if (c.dataset.frames > c.limits.max_frames)
     throw InputError(fmt::format("dataset.frames: {} frames per sequence, over limits.max_frames {}", c.dataset.frames,
                                  c.limits.max_frames));
@@ -144,6 +160,29 @@ std::vector<PedestrianMotion> pedestrian_motions(const GeneratorConfig& c, const
   }
   return out;
 }
+
+// A sensor of the rig during one sequence: model, timing, noise of its own stream, sweep,
+// occlusion meter and mount, and its per-frame records.
+struct RigRun {
+  std::string name;
+  sensors::SensorModel model;
+  sensors::FiringSchedule schedule;
+  sensors::NoiseModel noise;
+  sensors::Sweep sweep;
+  OcclusionMeter meter;
+  Eigen::Isometry3d world_from_sensor;
+  std::vector<double> occlusion;
+  std::vector<int64_t> points, human_points;
+
+  RigRun(const scenes::RigSensorSpec& spec, const scenes::Layout& layout, uint64_t seed, uint64_t index, int slices)
+      : name(spec.name),
+        model(sensors::resolve_sensor(spec.sensor)),
+        schedule(model),
+        noise(spec.sensor.noise, model, hash64("rig/" + spec.name + "/" + std::to_string(index), seed)),
+        sweep(schedule, &noise),
+        meter(schedule, slices),
+        world_from_sensor(scenes::rig_mount(spec, layout)) {}
+};
 
 dataset::PointCloud to_cloud(const sensors::PointFrame& f) {
   dataset::PointCloud c;
@@ -338,6 +377,13 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   if (c.output.kitti_bin) fs::create_directories(dir / "kitti");
   if (c.output.range_exr) fs::create_directories(dir / "range");
 
+  std::vector<std::unique_ptr<RigRun>> rig;
+  for (const auto& r : c.rig) {
+    rig.push_back(std::make_unique<RigRun>(r, layout, seed, index, c.dataset.slices));
+    if (c.output.frame_pcd) fs::create_directories(dir / "sensors" / r.name / "frames");
+    if (c.output.human_pcd) fs::create_directories(dir / "sensors" / r.name / "human");
+  }
+
   // The label-free crop starts where the subject stands at t = 0, like a user's click.
   std::optional<HumanSegmenter> segmenter;
   if (c.crop.method == "segmented") segmenter.emplace(c.crop.segmenter, world->joints_world(0.0).row(0).transpose());
@@ -409,6 +455,40 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       files.push_back("range/" + stem + ".exr");
     }
 
+    // The rig's scans over the same interval, each in its own sensor frame, dropped with the primary's.
+    lap.to(tm_.write);
+    for (auto& r : rig) {
+      double rig_world_s = 0;
+      const auto rig_pose = [&](double) { return r->world_from_sensor; };
+      const sensors::PointFrame& rf = r->sweep.run(
+          world->full(),
+          [&](const sensors::Slice& slice, sensors::RayCaster&) {
+            Lap w;
+            world->pose(slice);
+            w.to(rig_world_s);
+          },
+          rig_pose, o);
+      dataset::PointCloud rc = dropped[static_cast<size_t>(f)] ? dataset::PointCloud{} : to_cloud(rf);
+      lap.to(tm_.cast);
+      tm_.cast -= rig_world_s;
+      tm_.world += rig_world_s;
+      r->occlusion.push_back(r->meter.measure(*world, rig_pose, static_cast<uint64_t>(f), t0).ratio);
+      lap.to(tm_.occlusion);
+      const dataset::PointCloud rh = rc.select(dataset::Label::kHuman);
+      const std::string base = "sensors/" + r->name + "/";
+      if (c.output.frame_pcd) {
+        dataset::write_pcd(dir / (base + "frames/" + stem + ".pcd"), rc);
+        files.push_back(base + "frames/" + stem + ".pcd");
+      }
+      if (c.output.human_pcd) {
+        dataset::write_pcd(dir / (base + "human/" + stem + ".pcd"), rh);
+        files.push_back(base + "human/" + stem + ".pcd");
+      }
+      r->points.push_back(static_cast<int64_t>(rc.size()));
+      r->human_points.push_back(static_cast<int64_t>(rh.size()));
+      lap.to(tm_.write);
+    }
+
     // Ground truth at the sweep's mean firing time, in the world and in the sensor frame.
     const bodies::Joints jw = world->joints_world(tm);
     const Eigen::Isometry3d sensor_from_world = layout.world_from_sensor.inverse();
@@ -463,6 +543,13 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   if (world->pedestrian_count() > 0)
     motion_npz["pedestrian_joints_world"] =
         npy::Array::from_double({T, world->pedestrian_count(), 24, 3}, walker_joints);
+  for (const auto& r : rig) {
+    const std::string key = "rig_" + r->name + "_";
+    motion_npz[key + "world_from_sensor"] = npy::Array::from_double({4, 4}, matrix_values(r->world_from_sensor));
+    motion_npz[key + "occlusion"] = npy::Array::from_double({T}, r->occlusion);
+    motion_npz[key + "points"] = npy::Array::from_int64({T}, r->points);
+    motion_npz[key + "human_points"] = npy::Array::from_int64({T}, r->human_points);
+  }
   if (segmenter) {
     motion_npz["crop_precision"] = npy::Array::from_double({T}, crop_precision);
     motion_npz["crop_recall"] = npy::Array::from_double({T}, crop_recall);
@@ -495,6 +582,14 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
                                             {"target", p.target},
                                             {"probed_mean", p.best_mean},
                                             {"size_m", p.best}});
+  }
+  if (!rig.empty()) {
+    meta["rig"] = json::array();
+    for (const auto& r : rig) {
+      double mean = 0;
+      for (double v : r->occlusion) mean += v / static_cast<double>(T);
+      meta["rig"].push_back({{"name", r->name}, {"sensor", r->model.name}, {"occlusion_mean", mean}});
+    }
   }
   for (const auto& f : files)
     meta["files"].push_back(

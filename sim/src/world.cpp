@@ -52,6 +52,7 @@ struct World::Physics {
     mj_deleteVFS(vfs.get());
     if (!model) throw RuntimeError(std::string("mujoco: generated scene rejected: ") + error);
     data = mj_makeData(model);
+    mj_forward(model, data);  // body poses at t = 0, before the first step
     const int proxy = mj_name2id(model, mjOBJ_BODY, "subject_proxy");
     proxy_mocap = proxy >= 0 ? model->body_mocapid[proxy] : -1;
   }
@@ -233,10 +234,25 @@ void World::pose(double t, const sensors::Slice* slice) {
 }
 
 void World::place_rigid(double t) {
-  // Rigid poses: reuse those of an already simulated time, else step physics to t.
+  // Rigid poses: reuse those of an already simulated time, blend those around a time passed
+  // already (another sensor's slices), else step physics to t.
   const std::vector<Eigen::Isometry3d>* poses = nullptr;
   for (const auto& [time, p] : pose_cache_)
     if (time == t) poses = &p;
+  std::vector<Eigen::Isometry3d> blended;
+  if (!poses && !pose_cache_.empty() && t < pose_cache_.back().first) {
+    const auto& [before, after] = cached_around(t);
+    const double w = after->first > before->first ? std::clamp((t - before->first) / (after->first - before->first), 0.0, 1.0) : 0.0;
+    for (size_t k = 0; k < before->second.size(); ++k) {
+      const Eigen::Isometry3d& a = before->second[k];
+      const Eigen::Isometry3d& b = after->second[k];
+      Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+      p.translate((1 - w) * a.translation() + w * b.translation());
+      p.rotate(Eigen::Quaterniond(a.rotation()).slerp(w, Eigen::Quaterniond(b.rotation())));
+      blended.push_back(p);
+    }
+    poses = &blended;
+  }
   if (!poses) {
     while (physics_->data->time + 0.5 * physics_->model->opt.timestep < t) {
       move_kinematic(physics_->data->time);
@@ -263,6 +279,15 @@ void World::place_rigid(double t) {
     full_->set_pose(geometry, layout_.occluders[index].pose_at(t, layout_.terrain));
   for (const auto& [index, geometry] : scheduled_occluders_)
     full_->set_enabled(geometry, layout_.occluders[index].present_at(t));
+}
+
+std::pair<World::CachedPoses, World::CachedPoses> World::cached_around(double t) const {
+  // Cached times ascend; the first at or after t, and the one before it (or itself).
+  auto after = std::lower_bound(pose_cache_.begin(), pose_cache_.end(), t,
+                                [](const auto& entry, double time) { return entry.first < time; });
+  if (after == pose_cache_.end()) --after;
+  const auto before = after == pose_cache_.begin() ? after : std::prev(after);
+  return {before, after};
 }
 
 void World::move_kinematic(double t) {

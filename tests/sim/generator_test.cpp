@@ -342,3 +342,117 @@ TEST(Generator, PedestriansAreScannedLabelledAndRecorded) {
 }
 
 }  // namespace
+
+namespace {
+
+Eigen::Matrix4d matrix(const bml::npy::Archive& npz, const std::string& key) {
+  const auto v = npz.at(key).as_double();
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) m(r, k) = v[static_cast<size_t>(4 * r + k)];
+  return m;
+}
+
+// A second sensor on a post behind the subject scans the same interval: its points, taken to the
+// world through its own mount, land on the ground plane and on the subject's joints; it sees the
+// subject's far side; drops are shared; a rig at another frame rate is refused.
+TEST(Generator, RigSensorsScanTheSameSceneFromTheirOwnMounts) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 1;
+  c.sensor.noise.enabled = false;
+  c.scene.frame_drops.probability = 0.3;
+  c.scene.subject.min_distance_m = c.scene.subject.max_distance_m = 5;
+  bml::scenes::RigSensorSpec post;
+  post.name = "post";
+  post.mount = "world";
+  post.sensor.model = "os1-64";
+  post.sensor.columns = 512;
+  post.sensor.noise.enabled = false;
+  c.rig = {post};
+  // The post stands 5 m beyond the subject's start, on the far side from the primary sensor.
+  const auto layout = bml::scenes::sample_layout(c.scene, c.sensor, c.dataset.seed, 0);
+  const Eigen::Vector3d far = layout.world_from_body.translation() * 2.0;
+  c.rig[0].sensor.position_m = {far.x(), far.y(), 1.2};
+  ASSERT_TRUE(bml::sim::generate(c, options(dir / "r")).complete);
+
+  const fs::path seq = dir / "r" / "seq_000000";
+  const auto motion = bml::npy::load_npz(seq / "motion.npz");
+  const Eigen::Matrix4d world_from_post = matrix(motion, "rig_post_world_from_sensor");
+  EXPECT_NEAR(world_from_post(0, 3), far.x(), 1e-9);
+  EXPECT_NEAR(world_from_post(2, 3), 1.2, 1e-9);
+  ASSERT_EQ(motion.at("rig_post_occlusion").shape, (std::vector<size_t>{4}));
+  const auto dropped = motion.at("dropped").as_int64();
+  const auto points = motion.at("rig_post_points").as_int64();
+  const auto joints = motion.at("joints_world").as_double();
+  int scanned = 0;
+  for (size_t f = 0; f < 4; ++f) {
+    const auto frame = bml::dataset::read_pcd(seq / "sensors" / "post" / "frames" / fmt::format("{:06d}.pcd", f));
+    EXPECT_EQ(static_cast<int64_t>(frame.size()), points[f]);
+    if (dropped[f]) {
+      EXPECT_EQ(frame.size(), 0u);
+      continue;
+    }
+    ++scanned;
+    double ground_worst = 0, human_worst = 0;
+    size_t human = 0;
+    for (size_t i = 0; i < frame.size(); ++i) {
+      const Eigen::Vector4d p = world_from_post * Eigen::Vector4d(frame.x[i], frame.y[i], frame.z[i], 1);
+      if (frame.label[i] == static_cast<uint8_t>(bml::dataset::Label::kGround))
+        ground_worst = std::max(ground_worst, std::abs(p.z()));
+      if (frame.label[i] != static_cast<uint8_t>(bml::dataset::Label::kHuman)) continue;
+      ++human;
+      double nearest = INFINITY;
+      for (size_t k = 0; k < 24; ++k) {
+        const double* j = &joints[(f * 24 + k) * 3];
+        nearest = std::min(nearest, (p.head<3>() - Eigen::Vector3d(j[0], j[1], j[2])).norm());
+      }
+      human_worst = std::max(human_worst, nearest);
+    }
+    EXPECT_LT(ground_worst, 0.01) << "frame " << f;
+    EXPECT_GT(human, 50u) << "frame " << f;
+    EXPECT_LT(human_worst, 0.35) << "frame " << f;
+    const auto own = bml::dataset::read_pcd(seq / "sensors" / "post" / "human" / fmt::format("{:06d}.pcd", f));
+    EXPECT_EQ(own.size(), human);
+    // Seen from behind: the post's returns lie farther from the primary sensor than the primary's.
+    const auto front = bml::dataset::read_pcd(seq / "human" / fmt::format("{:06d}.pcd", f));
+    const Eigen::Matrix4d world_from_primary = matrix(motion, "world_from_sensor");
+    const Eigen::Vector3d primary = world_from_primary.block<3, 1>(0, 3);
+    const auto mean_distance = [&](const bml::dataset::PointCloud& cloud, const Eigen::Matrix4d& to_world) {
+      double sum = 0;
+      for (size_t i = 0; i < cloud.size(); ++i)
+        sum += ((to_world * Eigen::Vector4d(cloud.x[i], cloud.y[i], cloud.z[i], 1)).head<3>() - primary).norm();
+      return sum / static_cast<double>(cloud.size());
+    };
+    ASSERT_GT(front.size(), 50u);
+    EXPECT_GT(mean_distance(own, world_from_post), mean_distance(front, world_from_primary) + 0.1) << "frame " << f;
+  }
+  EXPECT_GT(scanned, 0);
+
+  c.rig[0].sensor.rate_hz = 20;
+  EXPECT_THROW(bml::sim::validate_generator_config(c), bml::InputError);
+}
+
+}  // namespace
+
+namespace {
+
+// The generator configs shipped in configs/ load and validate as they are.
+TEST(Generator, ShippedConfigsValidate) {
+  const char* src = std::getenv("BML_SOURCE_DIR");
+  ASSERT_NE(src, nullptr) << "BML_SOURCE_DIR names the source tree";
+  for (const char* name : {"generate.yaml", "hillside.yaml", "two_posts.yaml"}) {
+    bml::sim::GeneratorConfig c;
+    EXPECT_NO_THROW({
+      bml::cfg::load(fs::path(src) / "configs" / name, {}, c);
+      bml::sim::validate_generator_config(c);
+    }) << name;
+  }
+  bml::sim::GeneratorConfig c;
+  bml::cfg::load(fs::path(src) / "configs" / "two_posts.yaml", {}, c);
+  ASSERT_EQ(c.rig.size(), 1u);
+  EXPECT_EQ(c.rig[0].name, "far_post");
+  EXPECT_EQ(c.scene.pedestrians.count, 3);
+}
+
+}  // namespace

@@ -2,6 +2,7 @@
 // The config of `bmlicap generate`: how many sequences of how many frames, the
 // sensor, the scene, and what to write.
 #include <bml/core/config.hpp>
+#include <bml/scenes/rig.hpp>
 #include <bml/scenes/scene_spec.hpp>
 #include <bml/sensors/sensor_spec.hpp>
 #include <bml/sim/human_segmenter.hpp>
@@ -76,6 +77,7 @@ struct LimitsSection {
 struct GeneratorConfig {
   DatasetSection dataset;
   sensors::SensorSpec sensor;
+  std::vector<scenes::RigSensorSpec> rig;
   scenes::SceneSpec scene;
   OutputSpec output;
   CropSpec crop;
@@ -85,6 +87,7 @@ struct GeneratorConfig {
   void visit(V& v) {
     v.section("dataset", dataset, "size and seed of the dataset");
     v.section("sensor", sensor, "the LiDAR");
+    v.list("rig", rig, "further sensors scanning at the same time, at the primary sensor's frame rate");
     v.section("scene", scene, "ground, occluders, subject, randomisation");
     v.section("output", output, "files written per sequence");
     v.section("crop", crop, "how the subject's points (human/) are cut from each scan");

@@ -68,6 +68,8 @@ class World {
   void pose(double t, const sensors::Slice* slice);
   void place_rigid(double t);
   void move_kinematic(double t);
+  using CachedPoses = std::vector<std::pair<double, std::vector<Eigen::Isometry3d>>>::const_iterator;
+  std::pair<CachedPoses, CachedPoses> cached_around(double t) const;
 
   scenes::Layout layout_;
   std::unique_ptr<SkinnedActor> subject_actor_;
@@ -79,7 +81,7 @@ class World {
   std::vector<Walker> pedestrians_;
   std::unique_ptr<Physics> physics_;
   std::vector<float> vertices_;
-  // Rigid poses per already simulated time, so repeated slice times reuse them.
+  // Rigid poses per already simulated time (ascending), so repeated slice times reuse them.
   std::vector<std::pair<double, std::vector<Eigen::Isometry3d>>> pose_cache_;
 };
 
