@@ -92,7 +92,26 @@ def main(seq):
             centroid = np.array([human["x"].mean(), human["y"].mean(), human["z"].mean()])
             # Points lie on the visible side of the body: within 0.6 m of the pelvis.
             assert np.linalg.norm(centroid - m["joints"][t, 0]) < 0.6, (centroid, m["joints"][t, 0])
-    print(f"{seq}: {T} frames checked, points/labels/joints consistent")
+    # Pedestrians: their joints beside the subject's, their points labelled 6 with no body part.
+    P = meta.get("pedestrians", 0)
+    walker_points = 0
+    if P:
+        assert m["pedestrian_joints_world"].shape == (T, P, 24, 3), m["pedestrian_joints_world"].shape
+        assert np.all(np.isfinite(m["pedestrian_joints_world"]))
+        for t in range(T):
+            frame = read_pcd(seq / "frames" / f"{t:06d}.pcd")
+            walkers = frame["label"] == 6
+            walker_points += int(walkers.sum())
+            assert np.all(frame["part"][walkers] == -1)
+    # Rig sensors: their own scans and crops, counted in motion.npz.
+    for r in meta.get("rig", []):
+        key = "rig_" + r["name"] + "_"
+        assert m[key + "world_from_sensor"].shape == (4, 4)
+        for t in range(T):
+            frame = read_pcd(seq / "sensors" / r["name"] / "frames" / f"{t:06d}.pcd")
+            assert len(frame["x"]) == m[key + "points"][t]
+    print(f"{seq}: {T} frames checked, points/labels/joints consistent; {P} pedestrians "
+          f"({walker_points} points), {len(meta.get('rig', []))} rig sensors")
 
 
 if __name__ == "__main__":
