@@ -18,6 +18,7 @@ bml_add_module(sim
   SOURCES
     src/world.cpp
     src/skinned_actor.cpp
+    src/subject_tracker.cpp
     src/occlusion_meter.cpp
     src/generator.cpp
     src/human_segmenter.cpp

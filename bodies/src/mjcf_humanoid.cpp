@@ -87,40 +87,50 @@ PartGeom part_geom(int k, const Vertices& v, const std::vector<int>& parts, cons
   return g;
 }
 
+// Names and attributes of the written tree: a prefix for every name, and what each joint and geom
+// carries inline (empty when the model's <default> holds them).
+struct TreeStyle {
+  std::string prefix;
+  std::string joint_attributes;
+  std::string geom_attributes;
+};
+
 void write_body(std::string& out, int k, const Joints& j, const Vector3d& root_pos,
-                const std::vector<PartGeom>& geoms, const MjcfOptions& opt, int depth) {
+                const std::vector<PartGeom>& geoms, const MjcfOptions& opt, int depth, const TreeStyle& style) {
   const std::string pad(size_t(2 * depth + 4), ' ');
-  const std::string name(kJointNames[size_t(k)]);
+  const std::string name = style.prefix + std::string(kJointNames[size_t(k)]);
+  const std::string& ja = style.joint_attributes;
+  const std::string& ga = style.geom_attributes;
   const int p = kParents[size_t(k)];
   const Vector3d pos = p < 0 ? root_pos : body_to_world(j.row(k).transpose() - j.row(p).transpose());
   out += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", pad, name, vec(pos));
   if (p < 0) {
-    out += pad + "  <freejoint name=\"root\"/>\n";
+    out += fmt::format("{}  <freejoint name=\"{}root\"/>\n", pad, style.prefix);
   } else if (opt.ball_joints) {
-    out += fmt::format("{}  <joint name=\"{}\" type=\"ball\"/>\n", pad, name);
+    out += fmt::format("{}  <joint name=\"{}\" type=\"ball\"{}/>\n", pad, name, ja);
   } else {
     for (const char* axis : {"x", "y", "z"}) {
       const std::string dir = axis[0] == 'x' ? "1 0 0" : axis[0] == 'y' ? "0 1 0" : "0 0 1";
-      out += fmt::format("{}  <joint name=\"{}_{}\" type=\"hinge\" axis=\"{}\"/>\n", pad, name, axis, dir);
+      out += fmt::format("{}  <joint name=\"{}_{}\" type=\"hinge\" axis=\"{}\"{}/>\n", pad, name, axis, dir, ja);
     }
   }
   const PartGeom& g = geoms[size_t(k)];
   switch (g.kind) {
     case PartGeom::kCapsule:
-      out += fmt::format("{}  <geom name=\"{}\" type=\"capsule\" fromto=\"{} {}\" size=\"{:.5f}\"/>\n", pad,
-                         name, vec(g.from), vec(g.to), g.radius);
+      out += fmt::format("{}  <geom name=\"{}\" type=\"capsule\" fromto=\"{} {}\" size=\"{:.5f}\"{}/>\n", pad,
+                         name, vec(g.from), vec(g.to), g.radius, ga);
       break;
     case PartGeom::kBox:
-      out += fmt::format("{}  <geom name=\"{}\" type=\"box\" pos=\"{}\" size=\"{}\"/>\n", pad, name,
-                         vec(g.centre), vec(g.half));
+      out += fmt::format("{}  <geom name=\"{}\" type=\"box\" pos=\"{}\" size=\"{}\"{}/>\n", pad, name,
+                         vec(g.centre), vec(g.half), ga);
       break;
     case PartGeom::kSphere:
-      out += fmt::format("{}  <geom name=\"{}\" type=\"sphere\" pos=\"{}\" size=\"{:.5f}\"/>\n", pad, name,
-                         vec(g.centre), g.radius);
+      out += fmt::format("{}  <geom name=\"{}\" type=\"sphere\" pos=\"{}\" size=\"{:.5f}\"{}/>\n", pad, name,
+                         vec(g.centre), g.radius, ga);
       break;
   }
   for (int c = 0; c < kNumJoints; ++c)
-    if (kParents[size_t(c)] == k) write_body(out, c, j, root_pos, geoms, opt, depth + 1);
+    if (kParents[size_t(c)] == k) write_body(out, c, j, root_pos, geoms, opt, depth + 1, style);
   out += pad + "</body>\n";
 }
 
@@ -153,9 +163,27 @@ std::string mjcf_humanoid(const BodyModel& body, const Eigen::VectorXd& beta, co
     out += "    <light pos=\"0 0 4\" dir=\"0 0 -1\"/>\n";
     out += "    <geom name=\"floor\" type=\"plane\" size=\"10 10 0.1\" rgba=\"0.7 0.7 0.7 1\"/>\n";
   }
-  write_body(out, 0, j, root, geoms, options, 0);
+  write_body(out, 0, j, root, geoms, options, 0, TreeStyle{});
   out += "  </worldbody>\n";
   out += "</mujoco>\n";
+  return out;
+}
+
+std::string mjcf_humanoid_body(const BodyModel& body, const Eigen::VectorXd& beta, const std::string& prefix,
+                               const Eigen::Vector3d& root_position, double density) {
+  if (!(density > 0) || !std::isfinite(density))
+    throw InputError("mjcf humanoid: density must be a positive number, got " + std::to_string(density));
+  const Vertices v = body.rest_vertices(beta);
+  const Joints j = regress_joints(body.lbs(), v);
+  std::vector<PartGeom> geoms;
+  for (int k = 0; k < kNumJoints; ++k) geoms.push_back(part_geom(k, v, body.parts(), j));
+  TreeStyle style;
+  style.prefix = prefix;
+  style.joint_attributes = " damping=\"2\" armature=\"0.01\"";
+  style.geom_attributes =
+      fmt::format(" density=\"{:.3f}\" friction=\"1 0.005 0.0001\" contype=\"2\" conaffinity=\"1\"", density);
+  std::string out;
+  write_body(out, 0, j, root_position, geoms, MjcfOptions{}, 0, style);
   return out;
 }
 

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <bml/bodies/mjcf_humanoid.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -81,11 +83,13 @@ MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
   // many more contacts than on a plane: room for them.
   const Terrain& terrain = layout.terrain;
   double low = 0;
-  if (!terrain.flat()) {
+  if (!terrain.flat() || o.subject_body) {
     const auto dynamic = std::count_if(layout.occluders.begin(), layout.occluders.end(),
                                        [](const Occluder& b) { return b.dynamic; });
-    const long contacts = 100 + 64 * static_cast<long>(dynamic);
+    const long contacts = 100 + 64 * static_cast<long>(dynamic) + (o.subject_body ? 200 : 0);
     xml += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\"/>\n", contacts, 6 * contacts);
+  }
+  if (!terrain.flat()) {
     const auto [lo, hi] = std::minmax_element(terrain.heights().begin(), terrain.heights().end());
     low = *lo;
     scene.files["terrain.hfield"] = hfield_file(terrain);
@@ -119,13 +123,20 @@ MjcfScene scene_mjcf(const Layout& layout, const MjcfSceneOptions& o) {
           b.name, c.x(), c.y(), c.z(), quat(b.world_from_base), geom, o.density);
     }
   }
-  // The subject's kinematic proxy (capsule centre at half height), moved with the pelvis by the simulator.
+  // The subject: a humanoid tracking its motion, or a kinematic proxy (capsule centre at half
+  // height) moved with the pelvis by the simulator.
   const Eigen::Vector3d p = layout.world_from_body.translation();
   const double proxy_z = terrain.height(p.x(), p.y()) + o.subject_height_m / 2;
-  xml += fmt::format(
-      "    <body name=\"subject_proxy\" mocap=\"true\" pos=\"{:.9g} {:.9g} {:.9g}\">\n"
-      "      <geom type=\"capsule\" size=\"0.2\" fromto=\"0 0 -{:.6g} 0 0 {:.6g}\"/>\n    </body>\n",
-      p.x(), p.y(), proxy_z, o.subject_height_m / 2 - 0.2, o.subject_height_m / 2 - 0.2);
+  if (o.subject_body) {
+    const Eigen::Vector3d pelvis = layout.world_from_body * o.subject_body->rest_joints(layout.beta).row(0).transpose();
+    xml += bodies::mjcf_humanoid_body(*o.subject_body, layout.beta, "subject_",
+                                      pelvis + Eigen::Vector3d(0, 0, terrain.height(p.x(), p.y())));
+  } else {
+    xml += fmt::format(
+        "    <body name=\"subject_proxy\" mocap=\"true\" pos=\"{:.9g} {:.9g} {:.9g}\">\n"
+        "      <geom type=\"capsule\" size=\"0.2\" fromto=\"0 0 -{:.6g} 0 0 {:.6g}\"/>\n    </body>\n",
+        p.x(), p.y(), proxy_z, o.subject_height_m / 2 - 0.2, o.subject_height_m / 2 - 0.2);
+  }
   // Pedestrians' proxies, moved with their pelvis the same way.
   for (const auto& w : layout.pedestrians) {
     const Eigen::Vector3d q = w.world_from_body.translation();

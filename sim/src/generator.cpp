@@ -231,6 +231,10 @@ std::vector<ControlPiece> control_pieces(const scenes::SceneSpec& scene) {
   return pieces;
 }
 
+SubjectDrive subject_drive(const scenes::SubjectSpec& s) {
+  return {s.drive == "physics", s.tracking_hz, s.root_tracking_hz};
+}
+
 // The world for one sequence, with each piece's controlled occluder at `sizes[k]` (when > 0),
 // present during its piece only.
 std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layout,
@@ -250,7 +254,7 @@ std::unique_ptr<World> make_world(const GeneratorConfig& c, scenes::Layout layou
     layout.occluders.push_back(o);
   }
   return std::make_unique<World>(layout, body, motion, c.scene.physics_hz, c.scene.ground_reflectivity,
-                                 c.scene.subject.reflectivity, walkers);
+                                 c.scene.subject.reflectivity, walkers, subject_drive(c.scene.subject));
 }
 
 }  // namespace
@@ -312,7 +316,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
                      walkers);
     for (int q = 0; q <= 4 * frames; ++q) {
       const double t = 0.25 * q * period;
-      const bodies::Joints j = free.joints_world(t);
+      const bodies::Joints j = free.target_joints_world(t);
       Eigen::Vector3d centre = Eigen::Vector3d::Zero();
       for (const auto& name : c.scene.occlusion.joints) centre += j.row(bodies::joint_index(name)).transpose();
       targets.emplace_back(t, centre / static_cast<double>(c.scene.occlusion.joints.size()));
@@ -389,7 +393,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
   if (c.crop.method == "segmented") segmenter.emplace(c.crop.segmenter, world->joints_world(0.0).row(0).transpose());
   std::vector<double> crop_precision, crop_recall;
 
-  std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility, walker_joints;
+  std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility, walker_joints, tracking;
   std::vector<int64_t> points, human_points;
   std::vector<std::string> files;
   for (int f = 0; f < frames; ++f) {
@@ -491,6 +495,8 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
 
     // Ground truth at the sweep's mean firing time, in the world and in the sensor frame.
     const bodies::Joints jw = world->joints_world(tm);
+    if (c.scene.subject.drive == "physics")
+      tracking.push_back((jw - world->target_joints_world(tm)).rowwise().norm().mean());
     const Eigen::Isometry3d sensor_from_world = layout.world_from_sensor.inverse();
     for (int k = 0; k < bodies::kNumJoints; ++k) {
       const Eigen::Vector3d pw = jw.row(k).transpose(), ps = sensor_from_world * pw;
@@ -540,6 +546,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     for (int f = 0; f < frames; ++f) per_frame.push_back(pieces[piece_of(f * period)].target);
     motion_npz["occlusion_target"] = npy::Array::from_double({T}, per_frame);
   }
+  if (!tracking.empty()) motion_npz["tracking_error_m"] = npy::Array::from_double({T}, tracking);
   if (world->pedestrian_count() > 0)
     motion_npz["pedestrian_joints_world"] =
         npy::Array::from_double({T, world->pedestrian_count(), 24, 3}, walker_joints);

@@ -69,6 +69,21 @@ void SkinnedActor::skin(double t, float* xyz) {
   }
 }
 
+void SkinnedActor::skin_pose(const bodies::Pose& pose, const Eigen::Vector3d& trans, float* xyz) const {
+  const bodies::PosedBody p = skinner_.pose(pose, trans);
+  for (Eigen::Index i = 0; i < p.vertices.rows(); ++i) {
+    const Eigen::Vector3d q = world_from_body_ * p.vertices.row(i).transpose();
+    for (int d = 0; d < 3; ++d) xyz[3 * i + d] = static_cast<float>(q[d]);
+  }
+}
+
+bodies::Joints SkinnedActor::joints_of(const bodies::Pose& pose, const Eigen::Vector3d& trans) const {
+  const bodies::Joints j = skinner_.pose(pose, trans).joints;
+  bodies::Joints out;
+  for (int k = 0; k < bodies::kNumJoints; ++k) out.row(k) = (world_from_body_ * j.row(k).transpose()).transpose();
+  return out;
+}
+
 bodies::Joints SkinnedActor::joints_world(double t) const {
   // FK of the same motion frame as the pose at t, so that poses and joints agree exactly.
   const int f = nearest_frame(t);

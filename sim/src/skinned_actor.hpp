@@ -28,6 +28,9 @@ class SkinnedActor {
   Eigen::AlignedBox3d bounds(double t0, double t1);
   // World vertices at time t into xyz (3 floats per vertex).
   void skin(double t, float* xyz);
+  // World vertices of any pose and translation (not cached), and its world joints.
+  void skin_pose(const bodies::Pose& pose, const Eigen::Vector3d& trans, float* xyz) const;
+  bodies::Joints joints_of(const bodies::Pose& pose, const Eigen::Vector3d& trans) const;
   // World joints (24 x 3) of the motion frame nearest to t.
   bodies::Joints joints_world(double t) const;
   // The pelvis of the frame at or before t, in the world.

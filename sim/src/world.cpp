@@ -14,6 +14,7 @@
 
 #include "bml/core/error.hpp"
 #include "skinned_actor.hpp"
+#include "subject_tracker.hpp"
 
 namespace bml::sim {
 
@@ -80,7 +81,7 @@ sensors::TriangleMesh body_mesh(const bodies::BodyModel& body, const bodies::Ver
 
 World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyModel> body,
              bodies::MotionClip motion, double physics_hz, double ground_reflectivity,
-             double subject_reflectivity, std::vector<PedestrianMotion> pedestrians)
+             double subject_reflectivity, std::vector<PedestrianMotion> pedestrians, const SubjectDrive& drive)
     : layout_(layout),
       full_(std::make_unique<sensors::RayCaster>()),
       subject_(std::make_unique<sensors::RayCaster>()) {
@@ -93,7 +94,13 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
       layout.world_from_body);
   scenes::MjcfSceneOptions mjcf;
   mjcf.timestep_s = 1.0 / physics_hz;
+  if (drive.physics) mjcf.subject_body = &subject_actor_->body();
   physics_ = std::make_unique<Physics>(scenes::scene_mjcf(layout_, mjcf));
+  if (drive.physics) {
+    tracker_ = std::make_unique<SubjectTracker>(physics_->model, physics_->data, *subject_actor_, drive.tracking_hz,
+                                                drive.root_tracking_hz);
+    tracker_->reset(0.0);
+  }
 
   // Ground and occluders: static meshes, or rigid instances for physics-driven occluders.
   sensors::SurfaceLabels ground{
@@ -174,14 +181,21 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
 World::~World() = default;
 
 bodies::Pose World::pose_at(double t) const {
+  if (tracker_) return tracker_->pose_at(t);
   return subject_actor_->motion().pose(subject_actor_->nearest_frame(t));
 }
 
 Eigen::Vector3d World::trans_at(double t) const {
+  if (tracker_) return tracker_->trans_at(t);
   return subject_actor_->motion().trans.row(subject_actor_->nearest_frame(t)).transpose();
 }
 
 bodies::Joints World::joints_world(double t) const {
+  if (tracker_) return subject_actor_->joints_of(tracker_->pose_at(t), tracker_->trans_at(t));
+  return subject_actor_->joints_world(t);
+}
+
+bodies::Joints World::target_joints_world(double t) const {
   return subject_actor_->joints_world(t);
 }
 
@@ -190,7 +204,14 @@ bodies::Joints World::pedestrian_joints_world(size_t k, double t) const {
 }
 
 Eigen::AlignedBox3d World::subject_bounds(double t0, double t1) {
-  return subject_actor_->bounds(t0, t1);
+  // A tracking humanoid strays from its motion by less than this margin.
+  constexpr double kTrackingMargin = 0.5;
+  Eigen::AlignedBox3d box = subject_actor_->bounds(t0, t1);
+  if (tracker_) {
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(kTrackingMargin);
+    box = Eigen::AlignedBox3d(box.min() - margin, box.max() + margin);
+  }
+  return box;
 }
 
 void World::pose(double t) {
@@ -202,24 +223,7 @@ void World::pose(const sensors::Slice& slice) {
 }
 
 void World::pose(double t, const sensors::Slice* slice) {
-  // Skinned people are skinned only for slices whose rays can reach them.
-  const bool visible = !slice || slice->may_reach(subject_actor_->bounds(t, t));
-  full_->set_enabled(subject_in_full_, visible);
-  subject_->set_enabled(subject_alone_, visible);
-  if (visible) {
-    subject_actor_->skin(t, vertices_.data());
-    full_->update_vertices(subject_in_full_, vertices_.data());
-    subject_->update_vertices(subject_alone_, vertices_.data());
-  }
-  for (auto& w : pedestrians_) {
-    const bool seen = !slice || slice->may_reach(w.actor->bounds(t, t));
-    full_->set_enabled(w.geometry, seen);
-    if (!seen) continue;
-    w.vertices.resize(static_cast<size_t>(w.actor->skinner().rest_vertices().rows()) * 3);
-    w.actor->skin(t, w.vertices.data());
-    full_->update_vertices(w.geometry, w.vertices.data());
-  }
-  // The kinematic proxies follow the pelvis, standing on the ground.
+  // The kinematic proxies follow the pelvis, standing on the ground; then physics runs to t.
   const double half = scenes::MjcfSceneOptions{}.subject_height_m / 2;
   const auto place_proxy = [&](int mocap, const Eigen::Vector3d& pelvis) {
     double* m = physics_->data->mocap_pos + 3 * mocap;
@@ -231,6 +235,28 @@ void World::pose(double t, const sensors::Slice* slice) {
   for (auto& w : pedestrians_)
     if (w.mocap >= 0) place_proxy(w.mocap, w.actor->pelvis_world(t));
   place_rigid(t);
+
+  // Skinned people are skinned only for slices whose rays can reach them; a tracking humanoid in
+  // its simulated state at t.
+  const bool visible = !slice || slice->may_reach(subject_bounds(t, t));
+  full_->set_enabled(subject_in_full_, visible);
+  subject_->set_enabled(subject_alone_, visible);
+  if (visible) {
+    if (tracker_)
+      subject_actor_->skin_pose(tracker_->pose_at(t), tracker_->trans_at(t), vertices_.data());
+    else
+      subject_actor_->skin(t, vertices_.data());
+    full_->update_vertices(subject_in_full_, vertices_.data());
+    subject_->update_vertices(subject_alone_, vertices_.data());
+  }
+  for (auto& w : pedestrians_) {
+    const bool seen = !slice || slice->may_reach(w.actor->bounds(t, t));
+    full_->set_enabled(w.geometry, seen);
+    if (!seen) continue;
+    w.vertices.resize(static_cast<size_t>(w.actor->skinner().rest_vertices().rows()) * 3);
+    w.actor->skin(t, w.vertices.data());
+    full_->update_vertices(w.geometry, w.vertices.data());
+  }
 }
 
 void World::place_rigid(double t) {
@@ -256,7 +282,9 @@ void World::place_rigid(double t) {
   if (!poses) {
     while (physics_->data->time + 0.5 * physics_->model->opt.timestep < t) {
       move_kinematic(physics_->data->time);
+      if (tracker_) tracker_->control();
       mj_step(physics_->model, physics_->data);
+      if (tracker_) tracker_->record();
     }
     std::vector<Eigen::Isometry3d> p;
     for (size_t k = 0; k < dynamic_occluders_.size(); ++k) {

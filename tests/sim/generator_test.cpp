@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "bml/bodies/body_model.hpp"
 #include "bml/core/error.hpp"
 #include "bml/core/files.hpp"
 #include "bml/core/manifest.hpp"
@@ -453,6 +454,42 @@ TEST(Generator, ShippedConfigsValidate) {
   ASSERT_EQ(c.rig.size(), 1u);
   EXPECT_EQ(c.rig[0].name, "far_post");
   EXPECT_EQ(c.scene.pedestrians.count, 3);
+}
+
+}  // namespace
+
+namespace {
+
+// drive: physics writes the simulated body as the ground truth, its distance to the motion per
+// frame, and the crop that scans it.
+TEST(Generator, PhysicsDrivenSubjectIsWrittenWithItsTrackingError) {
+  const auto dir = bml::test::scratch_dir();
+  auto c = small_config();
+  c.dataset.sequences = 1;
+  c.dataset.frames = 6;
+  c.scene.subject.drive = "physics";
+  ASSERT_TRUE(bml::sim::generate(c, options(dir / "d")).complete);
+  const fs::path seq = dir / "d" / "seq_000000";
+  const auto motion = bml::npy::load_npz(seq / "motion.npz");
+  ASSERT_EQ(motion.at("tracking_error_m").shape, (std::vector<size_t>{6}));
+  for (double e : motion.at("tracking_error_m").as_double()) {
+    EXPECT_GT(e, 0.0);
+    EXPECT_LT(e, 0.1);
+  }
+  // The joints are the FK of the written pose and translation.
+  const auto layout = bml::scenes::sample_layout(c.scene, c.sensor, c.dataset.seed, 0);
+  const auto poses = motion.at("poses").as_double(), trans = motion.at("trans").as_double();
+  const auto joints = motion.at("joints_world").as_double();
+  const auto skinner = bml::bodies::open_body()->skinner(layout.beta);
+  for (size_t f = 0; f < 6; ++f) {
+    const bml::bodies::Pose p = Eigen::Map<const Eigen::VectorXd>(&poses[72 * f], 72);
+    const auto fk = skinner.pose(p, Eigen::Vector3d(trans[3 * f], trans[3 * f + 1], trans[3 * f + 2])).joints;
+    for (int k = 0; k < 24; ++k) {
+      const Eigen::Vector3d w = layout.world_from_body * fk.row(k).transpose();
+      EXPECT_LT((w - Eigen::Vector3d(&joints[(f * 24 + k) * 3])).norm(), 1e-6) << "frame " << f << " joint " << k;
+    }
+    EXPECT_GT(bml::dataset::read_pcd(seq / "human" / fmt::format("{:06d}.pcd", f)).size(), 20u);
+  }
 }
 
 }  // namespace

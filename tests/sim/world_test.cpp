@@ -17,6 +17,15 @@
 
 namespace {
 
+// A straight walk of `seconds` that sets off along the body's forward axis.
+bml::bodies::MotionClip straight_walk(double seconds) {
+  bml::bodies::ProceduralOptions po;
+  po.duration = seconds;
+  po.path = bml::bodies::PathKind::kStraight;
+  po.actions = {bml::bodies::Action::kWalk};
+  return bml::bodies::setting_off_forward(bml::bodies::procedural_motion(po, 3, 0).clip);
+}
+
 // A 4 x 0.2 x 1 m wall as OBJ, its corner at the origin.
 std::filesystem::path wall_obj(const std::filesystem::path& dir) {
   const auto file = dir / "wall.obj";
@@ -181,6 +190,68 @@ TEST(World, PedestrianHidesTheSubjectWhileWalkingPast) {
   world.subject_only().cast(ray, hit);
   ASSERT_TRUE(hit[0].hit());
   EXPECT_EQ(world.subject_only().labels(hit[0]).semantic, bml::sensors::SemanticClass::Human);
+}
+
+// With drive physics the subject's humanoid tracks a straight walk closely on open ground, stands on
+// it, and its ground truth (pose, translation, joints) is one consistent simulated state.
+TEST(World, PhysicsSubjectTracksItsWalkAndStandsOnTheGround) {
+  const bml::scenes::SceneSpec scene = bml::test::clear_view_scene();
+  const auto layout = bml::scenes::sample_layout(scene, bml::test::clear_view_sensor(), 5, 0);
+  bml::sim::SubjectDrive drive;
+  drive.physics = true;
+  bml::sim::World world(layout, bml::bodies::open_body(), straight_walk(2.5), 500, 0.2, 0.5, {}, drive);
+  double worst_mean = 0, lowest_foot = INFINITY;
+  for (double t = 0.1; t <= 2.0; t += 0.1) {
+    world.pose(t);
+    const bml::bodies::Joints sim = world.joints_world(t), goal = world.target_joints_world(t);
+    worst_mean = std::max(worst_mean, (sim - goal).rowwise().norm().mean());
+    for (int k : {10, 11}) lowest_foot = std::min(lowest_foot, sim(k, 2));
+  }
+  EXPECT_LT(worst_mean, 0.06);
+  EXPECT_GT(worst_mean, 1e-4) << "the simulated body is not the motion itself";
+  EXPECT_GT(lowest_foot, -0.03);
+  const auto body = bml::bodies::open_body();
+  const bml::bodies::Joints fk = body->skinner(layout.beta).pose(world.pose_at(2.0), world.trans_at(2.0)).joints;
+  const bml::bodies::Joints jw = world.joints_world(2.0);
+  for (int k = 0; k < 24; ++k)
+    EXPECT_LT((layout.world_from_body * fk.row(k).transpose() - jw.row(k).transpose()).norm(), 1e-9);
+}
+
+// A wall across its way stops the physics subject, whose motion walks on through it; the kinematic
+// subject plays its motion through the wall.
+TEST(World, WallStopsThePhysicsSubjectButNotTheKinematicOne) {
+  bml::scenes::SceneSpec scene = bml::test::clear_view_scene();
+  const bml::sensors::SensorSpec sensor = bml::test::clear_view_sensor();
+  const auto open = bml::scenes::sample_layout(scene, sensor, 5, 0);
+  const Eigen::Vector3d start = open.world_from_body.translation();
+  const Eigen::Vector3d ahead = open.world_from_body.linear() * Eigen::Vector3d::UnitZ();
+  bml::scenes::OccluderSpec wall;
+  wall.size_m = {0.3, 3.0, 2.5};
+  const Eigen::Vector3d at = start + 1.2 * ahead;
+  wall.position_m = {at.x(), at.y(), 0.0};
+  wall.yaw_deg = std::atan2(ahead.y(), ahead.x()) * 180 / M_PI;
+  scene.occluders = {wall};
+  const auto layout = bml::scenes::sample_layout(scene, sensor, 5, 0);
+  const auto progress = [&](bool physics) {
+    bml::sim::SubjectDrive drive;
+    drive.physics = physics;
+    bml::sim::World world(layout, bml::bodies::open_body(), straight_walk(3.0), 500, 0.2, 0.5, {}, drive);
+    double farthest = -INFINITY, goal = -INFINITY;
+    for (double t = 0.1; t <= 3.0; t += 0.1) {
+      world.pose(t);
+      farthest = std::max(farthest, (world.joints_world(t).row(0).transpose() - start).dot(ahead));
+      goal = std::max(goal, (world.target_joints_world(t).row(0).transpose() - start).dot(ahead));
+    }
+    return std::make_pair(farthest, goal);
+  };
+  const auto [kinematic, kinematic_goal] = progress(false);
+  const auto [physics, physics_goal] = progress(true);
+  EXPECT_GT(kinematic_goal, 2.0) << "the motion walks through the wall's place";
+  EXPECT_NEAR(kinematic, kinematic_goal, 1e-9);
+  EXPECT_NEAR(physics_goal, kinematic_goal, 1e-9);
+  // The wall's near face is 1.05 m ahead; the pelvis stays a torso's depth before it.
+  EXPECT_LT(physics, 1.0);
+  EXPECT_GT(physics, 0.5);
 }
 
 }  // namespace

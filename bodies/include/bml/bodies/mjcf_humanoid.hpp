@@ -28,4 +28,11 @@ struct MjcfOptions {
 std::string mjcf_humanoid(const BodyModel& body, const Eigen::VectorXd& beta,
                           const MjcfOptions& options = {});
 
+// The humanoid's body tree alone, to go into another model's worldbody: bodies, joints and geoms
+// named `prefix` + the SMPL joint name (the free joint `prefix` + "root"), the root at
+// `root_position` (world), every default written on the element itself, and geoms that collide
+// with the rest of the world but not with each other (contype 2, conaffinity 1).
+std::string mjcf_humanoid_body(const BodyModel& body, const Eigen::VectorXd& beta, const std::string& prefix,
+                               const Eigen::Vector3d& root_position, double density = 985.0);
+
 }  // namespace bml::bodies

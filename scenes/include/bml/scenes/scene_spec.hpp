@@ -78,10 +78,22 @@ struct SubjectSpec {
   std::vector<double> part_reflectivity;  // per SMPL body part (24, joint order); empty: `reflectivity`
   double reflectivity_jitter = 0.0;       // per part and sequence, uniform within +-
   bool random_shape = true;
+  std::string drive = "kinematic";
+  double tracking_hz = 8.0;       // drive physics: natural frequency of each joint's PD servo
+  double root_tracking_hz = 3.0;  // and of the root's residual wrench
 
   template <class V>
   void visit(V& v) {
     v.field("body", body, cfg::doc("'open' (procedural body), an SMPL .npz path or a MakeHuman folder"));
+    v.field("drive", drive,
+            cfg::doc("kinematic: the body plays its motion exactly; physics: a MuJoCo humanoid of the body's shape "
+                     "tracks the motion with PD servos and a capped root wrench, colliding with the ground and the "
+                     "occluders, and the ground truth is what it did")
+                .one_of({"kinematic", "physics"}));
+    v.field("tracking_hz", tracking_hz,
+            cfg::doc("drive physics: natural frequency of the joint servos (critically damped)").in("Hz").range(0.5, 40));
+    v.field("root_tracking_hz", root_tracking_hz,
+            cfg::doc("drive physics: natural frequency of the root's residual force and torque").in("Hz").range(0.1, 20));
     v.field("motion", motion, cfg::doc("motion source").one_of({"procedural", "bvh"}));
     v.field("motion_file", motion_file, cfg::doc("BVH file for motion: bvh").existing());
     v.field("actions", actions, cfg::doc("procedural actions to play (empty: drawn from the library)"));

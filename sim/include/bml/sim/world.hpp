@@ -24,11 +24,21 @@ struct PedestrianMotion {
   bodies::MotionClip motion;
 };
 
+// How the subject moves: playing its motion exactly, or as a MuJoCo humanoid tracking it
+// (scene.subject.drive: physics; docs/scenes.md).
+struct SubjectDrive {
+  bool physics = false;
+  double tracking_hz = 8.0;
+  double root_tracking_hz = 3.0;
+};
+
+class SubjectTracker;
+
 class World {
  public:
   World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyModel> body,
         bodies::MotionClip motion, double physics_hz, double ground_reflectivity,
-        double subject_reflectivity, std::vector<PedestrianMotion> pedestrians = {});
+        double subject_reflectivity, std::vector<PedestrianMotion> pedestrians = {}, const SubjectDrive& drive = {});
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -46,12 +56,15 @@ class World {
 
   // World box holding the subject's mesh at every time in [t0, t1].
   Eigen::AlignedBox3d subject_bounds(double t0, double t1);
-  // Subject joints at time t in the world frame (24 x 3): FK of the motion frame of pose_at(t).
+  // Subject joints at time t in the world frame (24 x 3): FK of pose_at(t).
   bodies::Joints joints_world(double t) const;
+  // The joints of the motion the subject plays or tracks (equal to joints_world when kinematic).
+  bodies::Joints target_joints_world(double t) const;
   // Pedestrian k's joints at time t in the world frame (24 x 3).
   bodies::Joints pedestrian_joints_world(size_t k, double t) const;
   size_t pedestrian_count() const { return pedestrians_.size(); }
-  // The motion's pose and translation nearest to time t.
+  // The subject's pose and translation nearest to time t: the motion's frame, or with drive
+  // physics the simulated state (times already simulated only).
   bodies::Pose pose_at(double t) const;
   Eigen::Vector3d trans_at(double t) const;
   const scenes::Layout& layout() const { return layout_; }
@@ -73,6 +86,7 @@ class World {
 
   scenes::Layout layout_;
   std::unique_ptr<SkinnedActor> subject_actor_;
+  std::unique_ptr<SubjectTracker> tracker_;  // drive physics
   std::unique_ptr<sensors::RayCaster> full_, subject_;
   sensors::GeometryId subject_in_full_ = -1, subject_alone_ = -1;
   std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;    // (layout box, geometry)
