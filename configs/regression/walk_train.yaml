@@ -47,3 +47,6 @@ evaluate:
   split: val
   metrics:
     bootstrap_samples: 0
+    # The joints the tiny model regresses, as when these bounds were set (the default, auto,
+    # scores the joints of its poses).
+    joints_from: joints

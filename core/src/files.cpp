@@ -31,7 +31,7 @@ void fsync_path(const fs::path& path) {
 
 }  // namespace
 
-void write_file_atomic(const fs::path& path, std::string_view bytes) {
+void write_file_atomic(const fs::path& path, std::string_view bytes, FileSync sync) {
   const fs::path tmp = temp_name(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) os_fail(path, "cannot create file", errno);
@@ -47,7 +47,7 @@ void write_file_atomic(const fs::path& path, std::string_view bytes) {
     }
     off += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((sync == FileSync::kFsync && ::fsync(fd) != 0) || ::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
     os_fail(path, "cannot flush file", err);
@@ -57,7 +57,7 @@ void write_file_atomic(const fs::path& path, std::string_view bytes) {
     ::unlink(tmp.c_str());
     os_fail(path, "cannot rename temp file into place", err);
   }
-  fsync_path(path.parent_path().empty() ? fs::path(".") : path.parent_path());
+  if (sync == FileSync::kFsync) fsync_path(path.parent_path().empty() ? fs::path(".") : path.parent_path());
 }
 
 std::string read_file(const fs::path& path, uint64_t max_bytes) {

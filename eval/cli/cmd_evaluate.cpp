@@ -45,6 +45,11 @@ void setup(CLI::App& app) {
   cmd->add_option("--betas", o->metrics.betas, "Shape of the predicted mesh for MPVPE: gt (pose only) or pred")
       ->check(CLI::IsMember({"gt", "pred"}))
       ->capture_default_str();
+  cmd->add_option("--joints-from", o->metrics.joints_from,
+                  "Joints scored: joints (the files'), pose (both sides' poses through the body at zero "
+                  "translation, as LiDARCap scores), or auto (pose when both sides carry poses)")
+      ->check(CLI::IsMember({"auto", "joints", "pose"}))
+      ->capture_default_str();
   cmd->callback([o] {
     if (!o->data.empty()) {
       const auto e = bml::eval::evaluate_dataset(o->pred, o->data, o->split, o->metrics);

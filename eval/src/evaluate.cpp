@@ -22,13 +22,19 @@ JointSequence load_npz_joints(const std::filesystem::path& file) {
 
 MetricReport evaluate_npz(const std::filesystem::path& pred, const std::filesystem::path& gt,
                           const MetricOptions& options) {
-  const JointSequence p = load_npz_joints(pred), g = load_npz_joints(gt);
+  JointSequence p = load_npz_joints(pred), g = load_npz_joints(gt);
   if (p.rows() != g.rows())
     throw InputError(pred.string() + ": joints: " + std::to_string(p.rows()) + " frames, but " + gt.string() +
                      " has " + std::to_string(g.rows()));
-  MetricReport r = evaluate_joints(p, g, options);
-  // MPVPE when both sides carry poses.
   const auto pp = load_npz_poses(pred, p.rows()), gp = load_npz_poses(gt, g.rows());
+  const bool from_pose = score_pose_joints(options, pp.has_value(), gp.has_value(), pred.string());
+  if (from_pose) {
+    p = pose_joints(*pp, options.betas == "pred" ? pp->betas : gp->betas, options, "open");
+    g = pose_joints(*gp, gp->betas, options, "open");
+  }
+  MetricReport r = evaluate_joints(p, g, options);
+  r.joints_from = from_pose ? "pose" : "joints";
+  // MPVPE when both sides carry poses.
   if (pp && gp) r.mpvpe_mm = vertex_errors_mm(*pp, *gp, options, "open").mean();
   return r;
 }
@@ -36,6 +42,7 @@ MetricReport evaluate_npz(const std::filesystem::path& pred, const std::filesyst
 std::string metrics_json(const MetricReport& r, const MetricOptions& o) {
   nlohmann::json j;
   j["switches"] = {{"joint_set", o.joint_set},
+                   {"joints_from", r.joints_from},
                    {"root_align", o.root_align},
                    {"fps", o.fps},
                    {"pck_thresholds", o.pck_thresholds},
@@ -62,7 +69,8 @@ std::string metrics_json(const MetricReport& r, const MetricOptions& o) {
 
 std::string metrics_text(const MetricReport& r, const MetricOptions& o) {
   std::string s =
-      fmt::format("frames {}  joints {} ({}, root {})\n", r.frames, r.joints, o.joint_set, o.root_align);
+      fmt::format("frames {}  joints {} ({} from {}, root {})\n", r.frames, r.joints, o.joint_set, r.joints_from,
+                  o.root_align);
   s += fmt::format("MPJPE      {:8.2f} mm  (95% CI {:.2f}-{:.2f})\n", r.mpjpe_mm, r.mpjpe_ci.low,
                    r.mpjpe_ci.high);
   s += fmt::format("PA-MPJPE   {:8.2f} mm  (95% CI {:.2f}-{:.2f})\n", r.pa_mpjpe_mm, r.pa_mpjpe_ci.low,

@@ -7,6 +7,7 @@
 #include <bml/core/files.hpp>
 #include <bml/core/npy.hpp>
 #include <cmath>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "bml/eval/evaluate.hpp"
@@ -49,12 +50,20 @@ JointSequence stack(const std::vector<JointSequence>& parts) {
   return out;
 }
 
-// The mean root-aligned pose of the training split's ground truth (1 x 72).
-JointSequence mean_training_pose(const fs::path& data) {
+// The mean root-aligned pose of the training split's ground truth (1 x 72): its joints, or the
+// joints of its poses through the body.
+JointSequence mean_training_pose(const fs::path& data, bool from_pose, const MetricOptions& options,
+                                 const std::string& body) {
   JointSequence sum = JointSequence::Zero(1, 72);
   long n = 0;
   for (const auto& name : split_sequences(data, "train")) {
-    const JointSequence g = load_npz_joints(data / name / "motion.npz");
+    const fs::path file = data / name / "motion.npz";
+    JointSequence g = load_npz_joints(file);
+    if (from_pose) {
+      const auto gp = load_npz_poses(file, g.rows());
+      if (!gp) throw InputError(file.string() + ": joints_from pose needs poses [F, 72] in the training data");
+      g = pose_joints(*gp, gp->betas, options, body);
+    }
     for (Eigen::Index f = 0; f < g.rows(); ++f, ++n)
       for (int k = 0; k < 72; ++k) sum(0, k) += g(f, k) - g(f, k % 3);
   }
@@ -67,22 +76,46 @@ DatasetEvaluation evaluate_dataset(const fs::path& pred_dir, const fs::path& dat
                                    const MetricOptions& options, const fs::path& mean_pose_data) {
   const std::vector<std::string> names = split_sequences(data, split);
   if (names.empty()) throw InputError(data.string() + ": the " + split + " split has no sequences");
-  const JointSequence mean = mean_training_pose(mean_pose_data.empty() ? data : mean_pose_data);
+  const std::string body = dataset_body(data);
+  // Every sequence's joints and poses first: joints come from poses only if every one has them.
+  struct Sequence {
+    JointSequence p, g;
+    std::optional<PoseTrack> pp, gp;
+  };
+  std::vector<Sequence> seqs;
+  bool poses_pred = true, poses_gt = true;
+  for (const auto& name : names) {
+    const fs::path pf = pred_dir / (name + ".npz"), gf = data / name / "motion.npz";
+    if (!fs::exists(pf)) throw InputError(pf.string() + ": no prediction for " + name);
+    Sequence s{load_npz_joints(pf), load_npz_joints(gf), {}, {}};
+    if (s.p.rows() != s.g.rows())
+      throw InputError(pf.string() + ": " + std::to_string(s.p.rows()) + " frames, but the dataset has " +
+                       std::to_string(s.g.rows()));
+    s.pp = load_npz_poses(pf, s.p.rows());
+    s.gp = load_npz_poses(gf, s.g.rows());
+    poses_pred = poses_pred && s.pp;
+    poses_gt = poses_gt && s.gp;
+    seqs.push_back(std::move(s));
+  }
+  const bool from_pose = score_pose_joints(options, poses_pred, poses_gt, pred_dir.string());
+  const JointSequence mean =
+      mean_training_pose(mean_pose_data.empty() ? data : mean_pose_data, from_pose, options, body);
   std::vector<JointSequence> preds, gts, baseline;
   std::vector<double> occlusion;
   DatasetEvaluation e;
   // MPVPE over every frame, while every sequence has poses on both sides.
-  const std::string body = dataset_body(data);
   double vertex_sum = 0;
   long vertex_frames = 0;
-  bool vertices = true;
-  for (const auto& name : names) {
-    const fs::path pf = pred_dir / (name + ".npz");
-    if (!fs::exists(pf)) throw InputError(pf.string() + ": no prediction for " + name);
-    const JointSequence p = load_npz_joints(pf), g = load_npz_joints(data / name / "motion.npz");
-    if (p.rows() != g.rows())
-      throw InputError(pf.string() + ": " + std::to_string(p.rows()) + " frames, but the dataset has " +
-                       std::to_string(g.rows()));
+  const bool vertices = poses_pred && poses_gt;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const std::string& name = names[i];
+    Sequence& s = seqs[i];
+    if (from_pose) {
+      s.p = pose_joints(*s.pp, options.betas == "pred" ? s.pp->betas : s.gp->betas, options, body);
+      s.g = pose_joints(*s.gp, s.gp->betas, options, body);
+    }
+    const JointSequence& p = s.p;
+    const JointSequence& g = s.g;
     // The baseline puts the mean pose at the true pelvis.
     JointSequence b(g.rows(), 72);
     for (Eigen::Index f = 0; f < g.rows(); ++f)
@@ -94,12 +127,8 @@ DatasetEvaluation evaluate_dataset(const fs::path& pred_dir, const fs::path& dat
     quick.bootstrap_samples = 0;
     e.per_sequence_mpjpe_mm.emplace_back(name, evaluate_joints(p, g, quick).mpjpe_mm);
     if (vertices) {
-      const auto pp = load_npz_poses(pf, p.rows()), gp = load_npz_poses(data / name / "motion.npz", g.rows());
-      vertices = pp && gp;
-      if (vertices) {
-        vertex_sum += vertex_errors_mm(*pp, *gp, options, body).sum();
-        vertex_frames += static_cast<long>(g.rows());
-      }
+      vertex_sum += vertex_errors_mm(*s.pp, *s.gp, options, body).sum();
+      vertex_frames += static_cast<long>(g.rows());
     }
     preds.push_back(p);
     gts.push_back(g);
@@ -109,6 +138,7 @@ DatasetEvaluation evaluate_dataset(const fs::path& pred_dir, const fs::path& dat
   e.all = evaluate_joints(p, g, options);
   if (vertices && vertex_frames) e.all.mpvpe_mm = vertex_sum / static_cast<double>(vertex_frames);
   e.mean_pose = evaluate_joints(stack(baseline), g, options);
+  e.all.joints_from = e.mean_pose.joints_from = from_pose ? "pose" : "joints";
   e.frames = static_cast<long>(p.rows());
   // MPJPE per occlusion bin of width 0.1 (frames whose ratio is in (edge - 0.1, edge]).
   for (int bin = 0; bin < 10; ++bin) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bml/bodies/body_model.hpp>
+#include <bml/bodies/skinning.hpp>
 #include <bml/core/config.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/npy.hpp>
@@ -33,6 +34,27 @@ std::string dataset_body(const fs::path& data) {
   const cfg::Node* subject = scene ? scene->find("subject") : nullptr;
   const cfg::Node* body = subject ? subject->find("body") : nullptr;
   return body && body->kind == cfg::Node::Kind::Scalar && !body->scalar.empty() ? body->scalar : "open";
+}
+
+JointSequence pose_joints(const PoseTrack& track, const Eigen::VectorXd& shape, const MetricOptions& o,
+                          const std::string& default_body) {
+  const auto body = bodies::load_body(o.body.empty() ? default_body : o.body);
+  const bodies::Joints rest = body->rest_joints(shape.head(std::min<Eigen::Index>(shape.size(), body->num_betas())));
+  JointSequence out(track.frames(), 72);
+  for (Eigen::Index f = 0; f < track.frames(); ++f) {
+    const bodies::Pose pose = Eigen::Map<const bodies::Pose>(&track.poses[static_cast<size_t>(f) * 72]);
+    const bodies::Joints j = bodies::posed_joints(rest, pose, Eigen::Vector3d::Zero());
+    for (int k = 0; k < 24; ++k) out.row(f).segment<3>(3 * k) = j.row(k);
+  }
+  return out;
+}
+
+bool score_pose_joints(const MetricOptions& o, bool pred_has_poses, bool gt_has_poses, const std::string& origin) {
+  if (o.joints_from == "joints") return false;
+  if (o.joints_from == "pose" && !(pred_has_poses && gt_has_poses))
+    throw InputError(origin + ": joints_from pose needs poses [F, 72] in " +
+                     (pred_has_poses ? "the ground truth" : "the prediction") + " (or joints_from: joints)");
+  return pred_has_poses && gt_has_poses;
 }
 
 Eigen::VectorXd vertex_errors_mm(const PoseTrack& pred, const PoseTrack& gt, const MetricOptions& o,

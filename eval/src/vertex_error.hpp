@@ -28,4 +28,13 @@ std::string dataset_body(const std::filesystem::path& data);
 Eigen::VectorXd vertex_errors_mm(const PoseTrack& pred, const PoseTrack& gt, const MetricOptions& options,
                                  const std::string& default_body);
 
+// Joints (F x 72) of the poses through the options' body (or `default_body`) at zero translation,
+// with `shape`'s betas (those beyond the body's shape space dropped).
+JointSequence pose_joints(const PoseTrack& track, const Eigen::VectorXd& shape, const MetricOptions& options,
+                          const std::string& default_body);
+
+// Whether joints are scored from poses: joints_from pose, or auto with poses on both sides.
+// InputError naming `origin` when pose is asked for and a side has none.
+bool score_pose_joints(const MetricOptions& options, bool pred_has_poses, bool gt_has_poses, const std::string& origin);
+
 }  // namespace bml::eval

@@ -23,6 +23,14 @@ double normal_at(const Stream& s, uint64_t a, uint64_t b) {
   return std::sqrt(-2.0 * std::log(unit_at(s, a))) * std::cos(2.0 * M_PI * unit_at(s, b));
 }
 
+// A standard normal from two 32-bit draws (Box-Muller) in single precision: per-ray angular and
+// range offsets need no more, and float log/sin/cos cost a third of double's.
+float normal_from(uint32_t a, uint32_t b) {
+  const float u1 = static_cast<float>((a + 0.5) * 0x1.0p-32);
+  const float u2 = static_cast<float>((b + 0.5) * 0x1.0p-32);
+  return std::sqrt(-2.0f * std::log(u1)) * std::cos(2.0f * static_cast<float>(M_PI) * u2);
+}
+
 // Slot of ray `ray`, echo `ret` (returns share the jitter draws of their ray).
 uint64_t slot(uint64_t ray, int ret, Slot s) {
   return (ray * 4 + static_cast<uint64_t>(ret)) * kSlots + s;
@@ -115,21 +123,22 @@ NoisyReturn NoiseModel::apply(const Echo& echo, int beam, uint64_t frame, uint64
 Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, const NoiseDraws& draws, uint64_t ray) const {
   if (!config_.enabled || !config_.angular_jitter || config_.jitter_sigma_deg <= 0.0) return dir;
   const Stream& s = draws.jitter;
-  const double sigma = config_.jitter_sigma_deg * kDeg;
-  // Both Box-Muller outputs of one pair of uniforms.
+  const auto sigma = static_cast<float>(config_.jitter_sigma_deg * kDeg);
+  // Both Box-Muller outputs of one pair of uniforms, in single precision (offsets of ~1e-4 rad).
   // Slots A and B share one Philox block (slot groups are 8-aligned).
   static_assert(kSlots % 4 == 0 && kJitterA == 0 && kJitterB == 1);
   const auto words = s.block_at(slot(ray, 0, kJitterA) / 4);
-  const double u1 = (words[0] + 0.5) * 0x1.0p-32;
-  const double u2 = (words[1] + 0.5) * 0x1.0p-32;
-  const double radius = sigma * std::sqrt(-2.0 * std::log(u1));
-  const double a = radius * std::cos(2.0 * M_PI * u2), b = radius * std::sin(2.0 * M_PI * u2);
-  // Two axes perpendicular to the ray.
-  const Eigen::Vector3f helper =
-      std::abs(dir.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
-  const Eigen::Vector3f e1 = dir.cross(helper).normalized();
+  const float u1 = static_cast<float>((words[0] + 0.5) * 0x1.0p-32);
+  const float angle = 2.0f * static_cast<float>(M_PI) * static_cast<float>((words[1] + 0.5) * 0x1.0p-32);
+  const float radius = sigma * std::sqrt(-2.0f * std::log(u1));
+  const float a = radius * std::cos(angle), b = radius * std::sin(angle);
+  // Two axes perpendicular to the ray: dir x Z, or dir x X near the poles, normalised.
+  const bool steep = std::abs(dir.z()) >= 0.9f;
+  const Eigen::Vector3f side = steep ? Eigen::Vector3f(0.0f, dir.z(), -dir.y()) : Eigen::Vector3f(dir.y(), -dir.x(), 0.0f);
+  const Eigen::Vector3f e1 = side / std::sqrt(side.squaredNorm());
   const Eigen::Vector3f e2 = dir.cross(e1);
-  return (dir + static_cast<float>(a) * e1 + static_cast<float>(b) * e2).normalized();
+  const Eigen::Vector3f v = dir + a * e1 + b * e2;
+  return v / std::sqrt(v.squaredNorm());
 }
 
 double NoiseModel::intensity(double reflectivity, double cos_incidence, double range_m) const {
@@ -227,7 +236,7 @@ NoisyReturn NoiseModel::apply(const Echo& echo, int beam, const NoiseDraws& draw
   if (config_.range_noise) {
     const double sigma = range_sigma(echo.range_m, out.snr);
     const auto w = s.block_at(block);
-    out.range_m += sigma * std::sqrt(-2.0 * std::log(unit(w[2]))) * std::cos(2.0 * M_PI * unit(w[3]));
+    out.range_m += sigma * normal_from(w[2], w[3]);
   }
   // Detection from SNR and incidence, then random dropout.
   if (config_.detection || config_.dropout) {

@@ -395,7 +395,14 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
 
   std::vector<double> poses, trans, joints, joints_world, times, occlusion, visibility, walker_joints, tracking;
   std::vector<int64_t> points, human_points;
-  std::vector<std::string> files;
+  // The sequence's files (relative paths) with their sizes and checksums.
+  std::vector<std::pair<std::string, FileRecord>> files;
+  const auto written = [&](const std::string& rel) {
+    files.emplace_back(rel, FileRecord{fs::file_size(dir / rel), sha256_file(dir / rel)});
+  };
+  const auto pcd = [&](const std::string& rel, const dataset::PointCloud& scan) {
+    files.emplace_back(rel, dataset::write_pcd(dir / rel, scan));
+  };
   for (int f = 0; f < frames; ++f) {
     const double t0 = f * period, tm = t0 + 0.5 * period;
     sensors::SweepOptions o;
@@ -429,8 +436,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
 
     const std::string stem = fmt::format("{:06d}", f);
     if (c.output.frame_pcd) {
-      dataset::write_pcd(dir / "frames" / (stem + ".pcd"), cloud);
-      files.push_back("frames/" + stem + ".pcd");
+      pcd("frames/" + stem + ".pcd", cloud);
     }
     dataset::PointCloud human = cloud.select(dataset::Label::kHuman);
     if (segmenter) {
@@ -443,12 +449,11 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       crop_recall.push_back(truth ? hits / static_cast<double>(truth) : NAN);
     }
     if (c.output.human_pcd) {
-      dataset::write_pcd(dir / "human" / (stem + ".pcd"), human);
-      files.push_back("human/" + stem + ".pcd");
+      pcd("human/" + stem + ".pcd", human);
     }
     if (c.output.kitti_bin) {
       dataset::write_kitti_bin(dir / "kitti" / (stem + ".bin"), cloud);
-      files.push_back("kitti/" + stem + ".bin");
+      written("kitti/" + stem + ".bin");
     }
     if (c.output.range_exr) {
       dataset::RangeImageRecord rec{
@@ -456,7 +461,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
           std::vector<float>(range_image.semantic.begin(), range_image.semantic.end())};
       if (dropped[static_cast<size_t>(f)]) std::fill(rec.range.begin(), rec.range.end(), 0.0f);
       dataset::write_range_exr(dir / "range" / (stem + ".exr"), rec);
-      files.push_back("range/" + stem + ".exr");
+      written("range/" + stem + ".exr");
     }
 
     // The rig's scans over the same interval, each in its own sensor frame, dropped with the primary's.
@@ -481,12 +486,10 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       const dataset::PointCloud rh = rc.select(dataset::Label::kHuman);
       const std::string base = "sensors/" + r->name + "/";
       if (c.output.frame_pcd) {
-        dataset::write_pcd(dir / (base + "frames/" + stem + ".pcd"), rc);
-        files.push_back(base + "frames/" + stem + ".pcd");
+        pcd(base + "frames/" + stem + ".pcd", rc);
       }
       if (c.output.human_pcd) {
-        dataset::write_pcd(dir / (base + "human/" + stem + ".pcd"), rh);
-        files.push_back(base + "human/" + stem + ".pcd");
+        pcd(base + "human/" + stem + ".pcd", rh);
       }
       r->points.push_back(static_cast<int64_t>(rc.size()));
       r->human_points.push_back(static_cast<int64_t>(rh.size()));
@@ -562,7 +565,7 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     motion_npz["crop_recall"] = npy::Array::from_double({T}, crop_recall);
   }
   npy::save_npz(dir / "motion.npz", motion_npz);
-  files.push_back("motion.npz");
+  written("motion.npz");
 
   // sequence.json, written last, marks the sequence done and holds its checksums.
   double mean_occ = 0;
@@ -598,9 +601,8 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
       meta["rig"].push_back({{"name", r->name}, {"sensor", r->model.name}, {"occlusion_mean", mean}});
     }
   }
-  for (const auto& f : files)
-    meta["files"].push_back(
-        {{"path", f}, {"sha256", sha256_file(dir / f)}, {"bytes", fs::file_size(dir / f)}});
+  for (const auto& [path, record] : files)
+    meta["files"].push_back({{"path", path}, {"sha256", record.sha256}, {"bytes", record.bytes}});
   write_file_atomic(dir / "sequence.json", meta.dump(1) + "\n");
   lap.to(tm_.write);
   return frames;
@@ -646,10 +648,13 @@ GenerateSummary generate(const GeneratorConfig& c, const GenerateOptions& o) {
 
   std::vector<uint64_t> todo;
   GenerateSummary summary;
+  // Sequences whose files this run has checked or written; the others are checked for the manifest.
+  std::vector<bool> known(static_cast<size_t>(c.dataset.sequences), false);
   for (int i = o.shard_index; i < c.dataset.sequences; i += o.shard_count) {
     const fs::path dir = o.out / sequence_name(static_cast<uint64_t>(i));
     if ((o.resume || o.shard_count > 1) && sequence_done(dir)) {
       ++summary.skipped;
+      known[static_cast<size_t>(i)] = true;
       continue;
     }
     todo.push_back(static_cast<uint64_t>(i));
@@ -675,6 +680,7 @@ GenerateSummary generate(const GeneratorConfig& c, const GenerateOptions& o) {
       std::lock_guard lock(mu);
       out.keep();  // finished sequences stay for --resume, whatever fails later
       ++summary.generated;
+      known[todo[k]] = true;
       summary.frames += frames;
       summary.timings += t;
     });
@@ -686,7 +692,7 @@ GenerateSummary generate(const GeneratorConfig& c, const GenerateOptions& o) {
   Manifest manifest;
   for (int i = 0; i < c.dataset.sequences; ++i) {
     const std::string name = sequence_name(static_cast<uint64_t>(i));
-    if (!sequence_done(o.out / name)) return summary;
+    if (!known[static_cast<size_t>(i)] && !sequence_done(o.out / name)) return summary;
     const json meta = json::parse(read_file(o.out / name / "sequence.json"));
     for (const auto& f : meta.at("files"))
       manifest.files.push_back({name + "/" + f.at("path").get<std::string>(),

@@ -204,7 +204,7 @@ TEST(Cli, FullDiskStopsGenerationAndResumeFinishesTheSet) {
     ASSERT_NE(at, std::string::npos) << r.output;
     const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
     EXPECT_EQ(r.output.find("bmlicap: ", at + 1), std::string::npos) << r.output;
-    EXPECT_NE(line.find(".pcd: cannot write PCD file (disk full"), std::string::npos) << line;
+    EXPECT_NE(line.find(".pcd: write failed: "), std::string::npos) << line;
   };
   ASSERT_EQ(bmlicap(generate + (dir / "free").string()).code, 0);
 

@@ -74,6 +74,56 @@ TEST(Evaluate, MpvpeComparesTheMeshesOfBothPoses) {
                   .is_null());
 }
 
+// joints_from pose scores the joints of both sides' poses through the body at zero translation:
+// a root turned by 90 degrees is the rigid turn of the rest joints about the pelvis, whatever the
+// files' joints say. auto picks it when both sides carry poses, the files' joints otherwise.
+TEST(Evaluate, JointsFromPoseScoresTheJointsOfBothPoses) {
+  const auto dir = bml::test::scratch_dir();
+  for (const char* name : {"gt.npz", "pred.npz", "joints_only.npz"}) write_joints(dir / name, 3, 0.0);
+  auto add_poses = [&](const std::string& name, double yaw) {
+    std::vector<double> poses(3 * 72, 0.0);
+    for (int f = 0; f < 3; ++f) poses[static_cast<size_t>(f) * 72 + 1] = yaw;
+    auto a = bml::npy::load_npz(dir / name);
+    a["poses"] = bml::npy::Array::from_double({3, 72}, poses);
+    a["betas"] = bml::npy::Array::from_double({10}, std::vector<double>(10, 0.0));
+    bml::npy::save_npz(dir / name, a);
+  };
+  add_poses("gt.npz", 0.0);
+  add_poses("pred.npz", M_PI / 2);
+  const auto body = bml::bodies::load_body("open");
+  const bml::bodies::Joints rest = body->rest_joints(Eigen::VectorXd::Zero(10));
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  double expect = 0;
+  for (int k = 0; k < 24; ++k)
+    expect += 1000.0 * ((turn - Eigen::Matrix3d::Identity()) * (rest.row(k) - rest.row(0)).transpose()).norm() / 24;
+  ASSERT_GT(expect, 100.0);
+
+  bml::eval::MetricOptions o;
+  o.bootstrap_samples = 0;
+  o.joints_from = "joints";
+  const auto files = bml::eval::evaluate_npz(dir / "pred.npz", dir / "gt.npz", o);
+  EXPECT_NEAR(files.mpjpe_mm, 0.0, 1e-12);
+  EXPECT_EQ(files.joints_from, "joints");
+  for (const char* mode : {"pose", "auto"}) {
+    o.joints_from = mode;
+    const auto r = bml::eval::evaluate_npz(dir / "pred.npz", dir / "gt.npz", o);
+    EXPECT_NEAR(r.mpjpe_mm, expect, 1e-6) << mode;
+    EXPECT_EQ(r.joints_from, "pose") << mode;
+    EXPECT_EQ(nlohmann::json::parse(bml::eval::metrics_json(r, o))["switches"]["joints_from"], "pose");
+  }
+  // A side without poses: auto falls back to the files' joints, pose is refused naming the file.
+  o.joints_from = "auto";
+  EXPECT_EQ(bml::eval::evaluate_npz(dir / "joints_only.npz", dir / "gt.npz", o).joints_from, "joints");
+  o.joints_from = "pose";
+  try {
+    bml::eval::evaluate_npz(dir / "joints_only.npz", dir / "gt.npz", o);
+    ADD_FAILURE() << "pose without poses accepted";
+  } catch (const bml::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joints_only.npz: joints_from pose needs poses"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Evaluate, RefusesMismatchedOrMalformedFiles) {
   const auto dir = bml::test::scratch_dir();
   write_joints(dir / "a.npz", 20, 0.0);

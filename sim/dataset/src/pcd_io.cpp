@@ -1,6 +1,7 @@
 #include "bml/dataset/pcd_io.hpp"
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/io/lzf.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <unistd.h>
@@ -9,6 +10,8 @@
 #include <cstring>
 
 #include "bml/core/error.hpp"
+#include "bml/core/files.hpp"
+#include "bml/core/hash.hpp"
 #include "pcd_header.hpp"
 
 namespace bml::dataset {
@@ -29,11 +32,6 @@ const FieldSpec kFields[] = {
     {"label", pcl::PCLPointField::UINT8, 1},    {"part", pcl::PCLPointField::INT16, 2},
     {"instance", pcl::PCLPointField::INT32, 4},
 };
-
-template <class T>
-void put(std::vector<uint8_t>& data, size_t at, T v) {
-  std::memcpy(data.data() + at, &v, sizeof v);
-}
 
 // One element of a field as double, whatever its stored type.
 double get(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, size_t point) {
@@ -103,59 +101,69 @@ size_t type_size(uint8_t type) {
   }
 }
 
+// The PCD v0.7 header of n points of kFields, ending with the DATA line.
+std::string pcd_header(size_t n, const char* data) {
+  std::string fields = "FIELDS", sizes = "SIZE", types = "TYPE", counts = "COUNT";
+  for (const auto& f : kFields) {
+    fields += std::string(" ") + f.name;
+    sizes += " " + std::to_string(f.size);
+    const bool is_signed = f.type == pcl::PCLPointField::INT16 || f.type == pcl::PCLPointField::INT32;
+    types += f.type == pcl::PCLPointField::FLOAT32 ? " F" : is_signed ? " I" : " U";
+    counts += " 1";
+  }
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n" + fields + "\n" + sizes + "\n" + types +
+         "\n" + counts + "\nWIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+         std::to_string(n) + "\nDATA " + data + "\n";
+}
+
+// binary_compressed as PCL writes it: the header, the compressed and raw sizes (uint32), then LZF
+// of the fields one after another (all x, then all y, ...).
+std::string encode_binary_compressed(const PointCloud& cloud) {
+  const size_t n = cloud.size();
+  size_t point_step = 0;
+  for (const auto& f : kFields) point_step += f.size;
+  const size_t raw_size = n * point_step;
+  if (raw_size > UINT32_MAX / 2) throw RuntimeError("PCD: " + std::to_string(n) + " points are too many for one file");
+  std::vector<uint8_t> raw(raw_size);
+  size_t at = 0;
+  const auto block = [&](const auto& v) {
+    const size_t bytes = v.size() * sizeof(v[0]);
+    if (bytes) std::memcpy(raw.data() + at, v.data(), bytes);
+    at += bytes;
+  };
+  block(cloud.x);
+  block(cloud.y);
+  block(cloud.z);
+  block(cloud.intensity);
+  block(cloud.ring);
+  block(cloud.t);
+  block(cloud.label);
+  block(cloud.part);
+  block(cloud.instance);
+
+  // LZF grows incompressible input by at most 1/32 plus a byte.
+  std::string out = pcd_header(n, "binary_compressed");
+  const size_t head = out.size();
+  const size_t capacity = raw_size + raw_size / 16 + 64;
+  out.resize(head + 8 + capacity);
+  const unsigned int packed = pcl::lzfCompress(raw.data(), static_cast<unsigned int>(raw_size), out.data() + head + 8,
+                                               static_cast<unsigned int>(capacity));
+  if (packed == 0) throw RuntimeError("PCD: LZF compression failed");
+  const uint32_t sizes[2] = {packed, static_cast<uint32_t>(raw_size)};
+  std::memcpy(out.data() + head, sizes, sizeof sizes);
+  out.resize(head + 8 + packed);
+  return out;
+}
+
 }  // namespace
 
-void write_pcd(const fs::path& path, const PointCloud& cloud) {
+FileRecord write_pcd(const fs::path& path, const PointCloud& cloud) {
   cloud.validate(path.string());
-  pcl::PCLPointCloud2 c;
-  uint32_t offset = 0;
-  for (const auto& f : kFields) {
-    pcl::PCLPointField field;
-    field.name = f.name;
-    field.offset = offset;
-    field.datatype = f.type;
-    field.count = 1;
-    c.fields.push_back(field);
-    offset += f.size;
-  }
-  const size_t n = cloud.size();
-  c.point_step = offset;
-  c.width = static_cast<uint32_t>(n);
-  c.height = 1;
-  c.row_step = c.point_step * c.width;
-  c.is_dense = true;
-  c.data.resize(static_cast<size_t>(c.row_step));
-  for (size_t i = 0; i < n; ++i) {
-    const size_t b = i * c.point_step;
-    put(c.data, b + 0, cloud.x[i]);
-    put(c.data, b + 4, cloud.y[i]);
-    put(c.data, b + 8, cloud.z[i]);
-    put(c.data, b + 12, cloud.intensity[i]);
-    put(c.data, b + 16, cloud.ring[i]);
-    put(c.data, b + 18, cloud.t[i]);
-    put(c.data, b + 22, cloud.label[i]);
-    put(c.data, b + 23, cloud.part[i]);
-    put(c.data, b + 25, cloud.instance[i]);
-  }
-
-  // PCL writes to a temp name beside the target; the rename makes it appear whole.
-  const fs::path tmp =
-      path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-  pcl::PCDWriter writer;
   // binary_compressed cannot hold zero points; an empty frame is written as ASCII.
-  const int rc = n > 0 ? writer.writeBinaryCompressed(tmp.string(), c) : writer.writeASCII(tmp.string(), c);
-  std::error_code ec;
-  if (rc != 0) {
-    fs::remove(tmp, ec);
-    // PCL's writer keeps no errno (it is overwritten by then): name the usual causes.
-    throw RuntimeError(path.string() + ": cannot write PCD file (disk full, file size limit or no permission)");
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw RuntimeError(path.string() + ": cannot rename temp file into place: " + ec.message());
-  }
+  const std::string bytes = cloud.size() > 0 ? encode_binary_compressed(cloud) : pcd_header(0, "ascii");
+  // Not fsynced one by one: a sequence counts as done only once its checksums are in place.
+  write_file_atomic(path, bytes, FileSync::kNone);
+  return {static_cast<uint64_t>(bytes.size()), sha256_hex(bytes)};
 }
 
 PointCloud read_pcd(const fs::path& path) {

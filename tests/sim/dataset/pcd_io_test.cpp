@@ -1,11 +1,16 @@
 #include "bml/dataset/pcd_io.hpp"
 
 #include <gtest/gtest.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
 
+#include <cstring>
 #include <fstream>
 
 #include "bml/core/error.hpp"
 #include "bml/core/files.hpp"
+#include "bml/core/hash.hpp"
 #include "bml/testsupport/shared_data.hpp"
 
 namespace {
@@ -44,6 +49,73 @@ TEST(PcdIo, BinaryCompressedRoundTripsEveryField) {
   EXPECT_EQ(r.part, c.part);
   EXPECT_EQ(r.instance, c.instance);
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
+}
+
+// The cloud packed point by point, as PCL's own writer takes it.
+pcl::PCLPointCloud2 as_pcl(const bml::dataset::PointCloud& c) {
+  pcl::PCLPointCloud2 out;
+  const std::pair<const char*, uint8_t> fields[] = {
+      {"x", pcl::PCLPointField::FLOAT32},   {"y", pcl::PCLPointField::FLOAT32},
+      {"z", pcl::PCLPointField::FLOAT32},   {"intensity", pcl::PCLPointField::FLOAT32},
+      {"ring", pcl::PCLPointField::UINT16}, {"t", pcl::PCLPointField::FLOAT32},
+      {"label", pcl::PCLPointField::UINT8}, {"part", pcl::PCLPointField::INT16},
+      {"instance", pcl::PCLPointField::INT32}};
+  const uint32_t sizes[] = {4, 4, 4, 4, 2, 4, 1, 2, 4};
+  uint32_t offset = 0;
+  for (size_t k = 0; k < 9; ++k) {
+    pcl::PCLPointField f;
+    f.name = fields[k].first;
+    f.offset = offset;
+    f.datatype = fields[k].second;
+    f.count = 1;
+    out.fields.push_back(f);
+    offset += sizes[k];
+  }
+  out.point_step = offset;
+  out.width = static_cast<uint32_t>(c.size());
+  out.height = 1;
+  out.row_step = out.point_step * out.width;
+  out.is_dense = true;
+  out.data.resize(out.row_step);
+  for (size_t i = 0; i < c.size(); ++i) {
+    uint8_t* p = out.data.data() + i * out.point_step;
+    std::memcpy(p + 0, &c.x[i], 4);
+    std::memcpy(p + 4, &c.y[i], 4);
+    std::memcpy(p + 8, &c.z[i], 4);
+    std::memcpy(p + 12, &c.intensity[i], 4);
+    std::memcpy(p + 16, &c.ring[i], 2);
+    std::memcpy(p + 18, &c.t[i], 4);
+    std::memcpy(p + 22, &c.label[i], 1);
+    std::memcpy(p + 23, &c.part[i], 2);
+    std::memcpy(p + 25, &c.instance[i], 4);
+  }
+  return out;
+}
+
+// Our encoder writes what PCL's writeBinaryCompressed writes, byte for byte, less the zeros PCL
+// pads its file with up to a whole page; the returned record is the file's size and checksum.
+TEST(PcdIo, BinaryCompressedIsWhatPclWrites) {
+  const auto dir = bml::test::scratch_dir();
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  for (const size_t n : {size_t{1}, size_t{20}, size_t{1000}, size_t{70000}}) {
+    auto c = sample_cloud(n);
+    // Some incompressible values beside the regular ones.
+    for (size_t i = 0; i < n; i += 3) c.intensity[i] = static_cast<float>((i * 2654435761u) % 1000003) * 1e-3f;
+    const auto ours = dir / ("ours_" + std::to_string(n) + ".pcd");
+    const auto theirs = dir / ("pcl_" + std::to_string(n) + ".pcd");
+    const bml::FileRecord record = bml::dataset::write_pcd(ours, c);
+    ASSERT_EQ(pcl::PCDWriter().writeBinaryCompressed(theirs.string(), as_pcl(c)), 0);
+    const std::string a = bml::read_file(ours), b = bml::read_file(theirs);
+    ASSERT_GE(b.size(), a.size()) << n;
+    EXPECT_EQ(b.substr(0, a.size()), a) << n << " points";
+    EXPECT_EQ(b.find_first_not_of('\0', a.size()), std::string::npos) << n << " points";
+    EXPECT_EQ(record.bytes, a.size());
+    EXPECT_EQ(record.sha256, bml::sha256_file(ours));
+  }
+  // No points: PCL's ASCII file, exactly.
+  bml::dataset::write_pcd(dir / "ours_0.pcd", bml::dataset::PointCloud{});
+  ASSERT_EQ(pcl::PCDWriter().writeASCII((dir / "pcl_0.pcd").string(), as_pcl(bml::dataset::PointCloud{})), 0);
+  EXPECT_EQ(bml::read_file(dir / "ours_0.pcd"), bml::read_file(dir / "pcl_0.pcd"));
 }
 
 TEST(PcdIo, EmptyFrameIsWrittenAndRead) {

@@ -8,10 +8,20 @@
 
 namespace bml {
 
-// Writes `bytes` to a temp file beside `path`, fsyncs it and renames it over
+// Whether an atomic write waits for the data to reach the disk.
+enum class FileSync { kFsync, kNone };
+
+// Size and SHA-256 (hex) of a file's bytes.
+struct FileRecord {
+  uint64_t bytes = 0;
+  std::string sha256;
+};
+
+// Writes `bytes` to a temp file beside `path`, fsyncs it (unless kNone) and renames it over
 // `path`. Throws RuntimeError naming the file and the OS error (disk full,
 // permission denied ...); the temp file is removed on failure.
-void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+void write_file_atomic(const std::filesystem::path& path, std::string_view bytes,
+                       FileSync sync = FileSync::kFsync);
 
 // Reads a whole file; InputError if it is missing, unreadable, or larger than max_bytes or the
 // process's file size cap (limits.hpp).

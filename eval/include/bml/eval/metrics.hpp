@@ -26,6 +26,9 @@ struct MetricOptions {
   uint64_t seed = 1;
   std::string body;         // MPVPE's body model; empty: the dataset's subject body, else "open"
   std::string betas = "gt";  // shape of the predicted mesh: gt (pose-only MPVPE) or pred
+  // Joints scored: auto (pose when both sides carry poses), joints (the files' joints), or pose
+  // (both sides' poses through the body model at zero translation, LiDARCap's joints of SMPL(theta)).
+  std::string joints_from = "auto";
 
   template <class V>
   void visit(V& v) {
@@ -44,6 +47,11 @@ struct MetricOptions {
     v.field("betas", betas,
             cfg::doc("shape of the predicted mesh for MPVPE: the ground truth's (pose-only) or the prediction's")
                 .one_of({"gt", "pred"}));
+    v.field("joints_from", joints_from,
+            cfg::doc("joints scored: the files' joints, or both sides' poses through the MPVPE body at zero "
+                     "translation with the MPVPE betas (LiDARCap's joints of SMPL(theta)); auto: pose when "
+                     "both sides carry poses")
+                .one_of({"auto", "joints", "pose"}));
   }
 };
 
@@ -80,6 +88,7 @@ struct MetricReport {
   double jitter = 0;
   Interval mpjpe_ci, pa_mpjpe_ci;
   double mpvpe_mm = -1;  // < 0: not scored (no poses on one side)
+  std::string joints_from = "joints";  // what was scored: joints or pose
   Eigen::VectorXd per_joint_mm;
   Eigen::VectorXd per_frame_mm;
 };
