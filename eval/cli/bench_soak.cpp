@@ -65,10 +65,11 @@ void run(const Options& o, bml::bench::Report& report) {
   sampler.join();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::filesystem::remove_all(dir);
-  // Warm-up: the first 10 % of the run (body, MuJoCo models, caches, allocator pools).
+  // Warm-up: the first quarter of the run (body, MuJoCo models, caches, and the allocator pools of
+  // every worker thread, which glibc fills over the first sequences).
   uint64_t warm = 0, peak = 0, low = UINT64_MAX;
   for (const auto& s : samples) {
-    if (s.seconds < 0.1 * seconds) continue;
+    if (s.seconds < 0.25 * seconds) continue;
     if (warm == 0) warm = s.rss;
     peak = std::max(peak, s.rss);
     low = std::min(low, s.rss);

@@ -51,6 +51,8 @@ NoiseModel::NoiseModel(const NoiseConfig& config, const SensorModel& model, uint
       min_range_(model.min_range_m),
       max_range_(model.max_range_m),
       quantum_(model.range_quantum_m),
+      snr_range_model_(config.range_model == "snr"),
+      cos_max_incidence_(std::cos(config.max_incidence_deg * kDeg)),
       seed_(seed) {
   // SNR scale: a 10 % Lambertian target at normal incidence and the 10 % range sits at the
   // detection threshold.
@@ -152,7 +154,7 @@ double NoiseModel::snr(double intensity) const {
 
 double NoiseModel::range_sigma(double range_m, double snr) const {
   double sigma = 0.0;
-  if (config_.range_model == "snr") {
+  if (snr_range_model_) {
     sigma = config_.snr_sigma_ref_m * std::pow(config_.snr_ref / std::max(snr, 1e-9), config_.snr_exponent);
   } else {
     sigma = config_.sigma0_m + config_.sigma_per_m * range_m;
@@ -161,7 +163,7 @@ double NoiseModel::range_sigma(double range_m, double snr) const {
 }
 
 double NoiseModel::detection_probability(double snr, double cos_incidence) const {
-  if (cos_incidence < std::cos(config_.max_incidence_deg * kDeg)) return 0.0;
+  if (cos_incidence < cos_max_incidence_) return 0.0;
   const double x = std::log(std::max(snr, 1e-300) / config_.snr_threshold) / config_.detection_width;
   return 1.0 / (1.0 + std::exp(-x));
 }

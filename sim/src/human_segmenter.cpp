@@ -1,5 +1,7 @@
 #include "bml/sim/human_segmenter.hpp"
 
+#include <bml/core/config.hpp>
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -106,29 +108,13 @@ struct ClusterStats {
 }  // namespace
 
 void validate(const SegmenterOptions& o) {
-  const auto positive = [](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v))
-      throw InputError(std::string("segmenter: ") + name + " must be positive and finite");
-  };
-  positive(o.cell_m, "cell_m");
-  positive(o.ground_tolerance_m, "ground_tolerance_m");
-  positive(o.ground_reject_m, "ground_reject_m");
-  positive(o.ground_fit_radius_m, "ground_fit_radius_m");
-  positive(o.cluster_tolerance_m, "cluster_tolerance_m");
-  positive(o.max_speed_mps, "max_speed_mps");
-  positive(o.gate_margin_m, "gate_margin_m");
-  positive(o.start_radius_m, "start_radius_m");
-  positive(o.max_gate_m, "max_gate_m");
-  positive(o.min_height_m, "min_height_m");
-  positive(o.max_height_m, "max_height_m");
-  positive(o.max_width_m, "max_width_m");
-  if (!(o.ground_context_m >= 0) || !std::isfinite(o.ground_context_m))
-    throw InputError("segmenter: ground_context_m must be >= 0");
-  if (!(o.foot_floor_m >= 0) || !std::isfinite(o.foot_floor_m))
-    throw InputError("segmenter: foot_floor_m must be >= 0");
-  if (!(o.lost_gate_growth_mps >= 0) || !std::isfinite(o.lost_gate_growth_mps))
-    throw InputError("segmenter: lost_gate_growth_mps must be >= 0");
-  if (o.min_cluster_points < 1) throw InputError("segmenter: min_cluster_points must be >= 1");
+  // The schema's per-field ranges, for options built in C++ as well as read from YAML.
+  SegmenterOptions checked = o;
+  try {
+    cfg::read(cfg::write(checked), checked);
+  } catch (const InputError& e) {
+    throw InputError(std::string("segmenter: ") + e.what());
+  }
   if (o.min_height_m >= o.max_height_m)
     throw InputError("segmenter: min_height_m must be below max_height_m");
   if (o.ground_tolerance_m >= o.max_height_m)

@@ -251,6 +251,20 @@ TEST(HumanSegmenter, RefusesBadOptions) {
   o = {};
   o.cell_m = 1e-4;
   EXPECT_THROW(bml::sim::validate(o), bml::InputError);
+  // The schema's ranges hold for options built in C++: named, NaN included.
+  for (double bad : {0.0, -1.0, double(NAN)}) {
+    o = {};
+    o.max_gate_m = bad;
+    try {
+      bml::sim::validate(o);
+      ADD_FAILURE() << "max_gate_m " << bad << " accepted";
+    } catch (const bml::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("max_gate_m"), std::string::npos) << e.what();
+    }
+  }
+  o = {};
+  o.foot_floor_m = -0.1;
+  EXPECT_THROW(bml::sim::validate(o), bml::InputError);
   EXPECT_THROW(bml::sim::HumanSegmenter({}, Eigen::Vector3d(NAN, 0, 0)), bml::InputError);
   EXPECT_NO_THROW(bml::sim::validate({}));
   // The config schema reads the fields and checks their ranges.

@@ -117,14 +117,15 @@ std::string pcd_header(size_t n, const char* data) {
 }
 
 // binary_compressed as PCL writes it: the header, the compressed and raw sizes (uint32), then LZF
-// of the fields one after another (all x, then all y, ...).
-std::string encode_binary_compressed(const PointCloud& cloud) {
+// of the fields one after another (all x, then all y, ...). `raw` and `out` are buffers the caller
+// keeps, so a frame allocates nothing once they have grown.
+void encode_binary_compressed(const PointCloud& cloud, std::vector<uint8_t>& raw, std::string& out) {
   const size_t n = cloud.size();
   size_t point_step = 0;
   for (const auto& f : kFields) point_step += f.size;
   const size_t raw_size = n * point_step;
   if (raw_size > UINT32_MAX / 2) throw RuntimeError("PCD: " + std::to_string(n) + " points are too many for one file");
-  std::vector<uint8_t> raw(raw_size);
+  raw.resize(raw_size);
   size_t at = 0;
   const auto block = [&](const auto& v) {
     const size_t bytes = v.size() * sizeof(v[0]);
@@ -142,7 +143,8 @@ std::string encode_binary_compressed(const PointCloud& cloud) {
   block(cloud.instance);
 
   // LZF grows incompressible input by at most 1/32 plus a byte.
-  std::string out = pcd_header(n, "binary_compressed");
+  // assign() keeps the buffer's capacity, a move-assignment would not.
+  out.assign(pcd_header(n, "binary_compressed").c_str());
   const size_t head = out.size();
   const size_t capacity = raw_size + raw_size / 16 + 64;
   out.resize(head + 8 + capacity);
@@ -152,7 +154,6 @@ std::string encode_binary_compressed(const PointCloud& cloud) {
   const uint32_t sizes[2] = {packed, static_cast<uint32_t>(raw_size)};
   std::memcpy(out.data() + head, sizes, sizeof sizes);
   out.resize(head + 8 + packed);
-  return out;
 }
 
 }  // namespace
@@ -160,7 +161,13 @@ std::string encode_binary_compressed(const PointCloud& cloud) {
 FileRecord write_pcd(const fs::path& path, const PointCloud& cloud) {
   cloud.validate(path.string());
   // binary_compressed cannot hold zero points; an empty frame is written as ASCII.
-  const std::string bytes = cloud.size() > 0 ? encode_binary_compressed(cloud) : pcd_header(0, "ascii");
+  thread_local std::vector<uint8_t> raw;
+  thread_local std::string bytes;
+  if (cloud.size() > 0) {
+    encode_binary_compressed(cloud, raw, bytes);
+  } else {
+    bytes.assign(pcd_header(0, "ascii").c_str());
+  }
   // Not fsynced one by one: a sequence counts as done only once its checksums are in place.
   write_file_atomic(path, bytes, FileSync::kNone);
   return {static_cast<uint64_t>(bytes.size()), sha256_hex(bytes)};

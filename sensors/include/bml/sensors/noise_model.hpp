@@ -164,6 +164,9 @@ class NoiseModel {
  private:
   NoiseConfig config_;
   double min_range_, max_range_, quantum_, snr_scale_;
+  // Per-ray constants of the config: the SNR range model chosen, cos of the grazing limit.
+  bool snr_range_model_ = false;
+  double cos_max_incidence_ = 0.0;
   uint64_t seed_;
   std::vector<double> bias_;
   std::vector<std::vector<FootprintSample>> footprints_;
