@@ -22,6 +22,16 @@ void write_joints(const std::filesystem::path& file, int frames, double offset) 
                             {"fps", bml::npy::Array::from_double({}, {10.0})}});
 }
 
+// Adds three frames of poses, the root turned by `yaw` about the body's up axis, and zero betas.
+void add_poses(const std::filesystem::path& file, double yaw) {
+  std::vector<double> poses(3 * 72, 0.0);
+  for (int f = 0; f < 3; ++f) poses[static_cast<size_t>(f) * 72 + 1] = yaw;
+  auto a = bml::npy::load_npz(file);
+  a["poses"] = bml::npy::Array::from_double({3, 72}, poses);
+  a["betas"] = bml::npy::Array::from_double({10}, std::vector<double>(10, 0.0));
+  bml::npy::save_npz(file, a);
+}
+
 TEST(Evaluate, ScoresNpzFilesAndWritesJson) {
   const auto dir = bml::test::scratch_dir();
   write_joints(dir / "gt.npz", 20, 0.0);
@@ -42,17 +52,9 @@ TEST(Evaluate, MpvpeComparesTheMeshesOfBothPoses) {
   const auto dir = bml::test::scratch_dir();
   write_joints(dir / "gt.npz", 3, 0.0);
   write_joints(dir / "joints_only.npz", 3, 0.0);
-  auto add_poses = [&](const std::string& name, double yaw) {
-    std::vector<double> poses(3 * 72, 0.0);
-    for (int f = 0; f < 3; ++f) poses[static_cast<size_t>(f) * 72 + 1] = yaw;
-    auto a = bml::npy::load_npz(dir / name);
-    a["poses"] = bml::npy::Array::from_double({3, 72}, poses);
-    a["betas"] = bml::npy::Array::from_double({10}, std::vector<double>(10, 0.0));
-    bml::npy::save_npz(dir / name, a);
-  };
-  add_poses("gt.npz", 0.0);
+  add_poses(dir / "gt.npz", 0.0);
   std::filesystem::copy_file(dir / "gt.npz", dir / "pred.npz");
-  add_poses("pred.npz", M_PI / 2);
+  add_poses(dir / "pred.npz", M_PI / 2);
   bml::eval::MetricOptions o;
   o.bootstrap_samples = 0;
   const auto body = bml::bodies::load_body("open");
@@ -80,16 +82,8 @@ TEST(Evaluate, MpvpeComparesTheMeshesOfBothPoses) {
 TEST(Evaluate, JointsFromPoseScoresTheJointsOfBothPoses) {
   const auto dir = bml::test::scratch_dir();
   for (const char* name : {"gt.npz", "pred.npz", "joints_only.npz"}) write_joints(dir / name, 3, 0.0);
-  auto add_poses = [&](const std::string& name, double yaw) {
-    std::vector<double> poses(3 * 72, 0.0);
-    for (int f = 0; f < 3; ++f) poses[static_cast<size_t>(f) * 72 + 1] = yaw;
-    auto a = bml::npy::load_npz(dir / name);
-    a["poses"] = bml::npy::Array::from_double({3, 72}, poses);
-    a["betas"] = bml::npy::Array::from_double({10}, std::vector<double>(10, 0.0));
-    bml::npy::save_npz(dir / name, a);
-  };
-  add_poses("gt.npz", 0.0);
-  add_poses("pred.npz", M_PI / 2);
+  add_poses(dir / "gt.npz", 0.0);
+  add_poses(dir / "pred.npz", M_PI / 2);
   const auto body = bml::bodies::load_body("open");
   const bml::bodies::Joints rest = body->rest_joints(Eigen::VectorXd::Zero(10));
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
