@@ -24,6 +24,22 @@ void on_embree_error(void* user, RTCError code, const char* what) {
   *last = "embree error " + std::to_string(static_cast<int>(code)) + ": " + (what ? what : "");
 }
 
+// An intersection context that keeps only the hits on one top-level geometry.
+struct OnlyContext {
+  RTCIntersectContext base;
+  unsigned only = RTC_INVALID_GEOMETRY_ID;
+};
+
+void keep_only(const RTCFilterFunctionNArguments* args) {
+  const auto* ctx = reinterpret_cast<const OnlyContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (!args->valid[i]) continue;
+    const unsigned inst = RTCHitN_instID(args->hit, args->N, i, 0);
+    const unsigned id = inst != RTC_INVALID_GEOMETRY_ID ? inst : RTCHitN_geomID(args->hit, args->N, i);
+    if (id != ctx->only) args->valid[i] = 0;
+  }
+}
+
 enum class Kind { Static, Rigid, Deforming };
 
 struct Entry {
@@ -57,7 +73,7 @@ struct RayCaster::Impl {
     rtcSetDeviceErrorFunction(device, on_embree_error, &last_error);
     scene = rtcNewScene(device);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
-    RTCSceneFlags flags = RTC_SCENE_FLAG_DYNAMIC;
+    auto flags = static_cast<RTCSceneFlags>(RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     if (o.robust) flags = static_cast<RTCSceneFlags>(flags | RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneFlags(scene, flags);
   }
@@ -156,12 +172,18 @@ struct RayCaster::Impl {
     h.normal = n;
   }
 
-  // Casts [b, e) one packet of 16 at a time (or ray by ray).
-  void cast_block(const RayBatch& r, std::vector<Hit>& hits, size_t b, size_t e) const {
+  // Casts [b, e) one packet of 16 at a time (or ray by ray), seeing geometry `only` alone when set.
+  void cast_block(const RayBatch& r, std::vector<Hit>& hits, size_t b, size_t e,
+                  GeometryId only = kNoGeometry) const {
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-    RTCIntersectContext ctx;
+    OnlyContext only_ctx;
+    RTCIntersectContext& ctx = only_ctx.base;
     rtcInitIntersectContext(&ctx);
+    if (only != kNoGeometry) {
+      only_ctx.only = static_cast<unsigned>(only);
+      ctx.filter = keep_only;
+    }
     const float tfar = std::numeric_limits<float>::infinity();
     if (!options.packets) {
       ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
@@ -253,6 +275,7 @@ GeometryId RayCaster::add_rigid_mesh(const TriangleMesh& mesh, SurfaceLabels lab
   Impl::check_mesh(mesh, labels);
   Entry e(Kind::Rigid);
   e.instanced = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(e.instanced, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);  // cast_only reaches inside
   e.mesh = impl_->make_mesh(mesh, RTC_BUILD_QUALITY_HIGH, nullptr);
   rtcAttachGeometry(e.instanced, e.mesh);
   rtcReleaseGeometry(e.mesh);
@@ -342,6 +365,16 @@ void RayCaster::cast(const RayBatch& rays, std::vector<Hit>& hits, size_t begin,
         impl_->cast_block(rays, hits, b, std::min(end, b + kGrain));
       }
     });
+  });
+}
+
+void RayCaster::cast_only(GeometryId only, const RayBatch& rays, std::vector<Hit>& hits) const {
+  if (only < 0 || static_cast<size_t>(only) >= impl_->entries.size())
+    throw InputError("ray caster: no geometry " + std::to_string(only));
+  if (hits.size() < rays.size()) hits.resize(rays.size());
+  constexpr size_t kGrain = 16 * 32;
+  parallel((rays.size() + kGrain - 1) / kGrain, 1, [&](size_t k0, size_t k1) {
+    impl_->cast_block(rays, hits, k0 * kGrain, std::min(rays.size(), k1 * kGrain), only);
   });
 }
 

@@ -291,8 +291,12 @@ const PointFrame& Sweep::run(RayCaster& caster, const WorldAtTime& world, const 
     caster.commit();
     if (options.cull && !slice.may_reach(caster.bounds())) continue;
 
-    // Rays, casts and echoes of the slice in one parallel pass, then appended in ray order.
     const size_t r0 = static_cast<size_t>(c0) * nb, n = static_cast<size_t>(c1 - c0) * nb;
+    if (!options.cast) {
+      if (options.after_slice) options.after_slice(SliceRays{slice, local, r0, r0 + n, column_pose});
+      continue;
+    }
+    // Rays, casts and echoes of the slice in one parallel pass, then appended in ray order.
     m.set_column_poses(column_pose);
     m.world.resize(n * m.subs);
     m.hits.resize(m.world.size());
@@ -312,6 +316,7 @@ const PointFrame& Sweep::run(RayCaster& caster, const WorldAtTime& world, const 
       }
     });
     m.append(local, r0, n);
+    if (options.after_slice) options.after_slice(SliceRays{slice, local, r0, r0 + n, column_pose});
   }
   return m.frame;
 }

@@ -410,7 +410,14 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     o.per_column = c.dataset.slices == 0;
     o.frame = static_cast<uint64_t>(f);
     o.start_time_s = t0;
-    double world_s = 0;
+    // The occlusion meter casts its clean rays on each slice's posed world.
+    double world_s = 0, occlusion_s = 0;
+    meter.begin(*world, t0);
+    o.after_slice = [&](const sensors::SliceRays& rays) {
+      Lap m;
+      meter.add(*world, rays);
+      m.to(occlusion_s);
+    };
     const sensors::PointFrame& frame = sweep.run(
         world->full(),
         [&](const sensors::Slice& slice, sensors::RayCaster&) {
@@ -419,14 +426,14 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
           w.to(world_s);
         },
         sensor_pose, o);
+    const OcclusionSample occ = meter.finish();
     dataset::PointCloud cloud = to_cloud(frame);
     sensors::RangeImage range_image;
     if (c.output.range_exr) range_image = sensors::make_range_image(frame, model);
     lap.to(tm_.cast);
-    tm_.cast -= world_s;
+    tm_.cast -= world_s + occlusion_s;
     tm_.world += world_s;
-    const OcclusionSample occ = meter.measure(*world, sensor_pose, static_cast<uint64_t>(f), t0);
-    lap.to(tm_.occlusion);
+    tm_.occlusion += occlusion_s;
     if (static_cast<int64_t>(cloud.size()) > c.limits.max_points_per_frame)
       throw ResourceError(fmt::format("{}: frame {} holds {} points, over limits.max_points_per_frame {}",
                                       dir.string(), f, cloud.size(), c.limits.max_points_per_frame));
@@ -467,8 +474,14 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
     // The rig's scans over the same interval, each in its own sensor frame, dropped with the primary's.
     lap.to(tm_.write);
     for (auto& r : rig) {
-      double rig_world_s = 0;
+      double rig_world_s = 0, rig_occlusion_s = 0;
       const auto rig_pose = [&](double) { return r->world_from_sensor; };
+      r->meter.begin(*world, t0);
+      o.after_slice = [&](const sensors::SliceRays& rays) {
+        Lap m;
+        r->meter.add(*world, rays);
+        m.to(rig_occlusion_s);
+      };
       const sensors::PointFrame& rf = r->sweep.run(
           world->full(),
           [&](const sensors::Slice& slice, sensors::RayCaster&) {
@@ -477,12 +490,12 @@ int generate_sequence(const GeneratorConfig& c, uint64_t index, const fs::path& 
             w.to(rig_world_s);
           },
           rig_pose, o);
+      r->occlusion.push_back(r->meter.finish().ratio);
       dataset::PointCloud rc = dropped[static_cast<size_t>(f)] ? dataset::PointCloud{} : to_cloud(rf);
       lap.to(tm_.cast);
-      tm_.cast -= rig_world_s;
+      tm_.cast -= rig_world_s + rig_occlusion_s;
       tm_.world += rig_world_s;
-      r->occlusion.push_back(r->meter.measure(*world, rig_pose, static_cast<uint64_t>(f), t0).ratio);
-      lap.to(tm_.occlusion);
+      tm_.occlusion += rig_occlusion_s;
       const dataset::PointCloud rh = rc.select(dataset::Label::kHuman);
       const std::string base = "sensors/" + r->name + "/";
       if (c.output.frame_pcd) {

@@ -83,8 +83,7 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
              bodies::MotionClip motion, double physics_hz, double ground_reflectivity,
              double subject_reflectivity, std::vector<PedestrianMotion> pedestrians, const SubjectDrive& drive)
     : layout_(layout),
-      full_(std::make_unique<sensors::RayCaster>()),
-      subject_(std::make_unique<sensors::RayCaster>()) {
+      full_(std::make_unique<sensors::RayCaster>()) {
   if (motion.frames() < 1) throw InputError("world: the subject's motion has no frames");
   if (pedestrians.size() != layout_.pedestrians.size())
     throw InputError(fmt::format("world: {} pedestrian motions for {} pedestrians in the layout", pedestrians.size(),
@@ -156,7 +155,7 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
     pedestrians_.push_back(std::move(walker));
   }
 
-  // The subject: a deforming mesh with per-vertex body parts, in both casters.
+  // The subject: a deforming mesh with per-vertex body parts.
   const bodies::BodyModel& subject_body = subject_actor_->body();
   sensors::SurfaceLabels human{
       sensors::SemanticClass::Human, 0, static_cast<float>(subject_reflectivity), {}, {}};
@@ -173,7 +172,6 @@ World::World(const scenes::Layout& layout, std::shared_ptr<const bodies::BodyMod
   }
   const auto rest = body_mesh(subject_body, subject_actor_->skinner().rest_vertices());
   subject_in_full_ = full_->add_deforming_mesh(rest, human);
-  subject_alone_ = subject_->add_deforming_mesh(rest, human);
   vertices_.resize(rest.vertices.size());
   pose(0.0);
 }
@@ -240,14 +238,12 @@ void World::pose(double t, const sensors::Slice* slice) {
   // its simulated state at t.
   const bool visible = !slice || slice->may_reach(subject_bounds(t, t));
   full_->set_enabled(subject_in_full_, visible);
-  subject_->set_enabled(subject_alone_, visible);
   if (visible) {
     if (tracker_)
       subject_actor_->skin_pose(tracker_->pose_at(t), tracker_->trans_at(t), vertices_.data());
     else
       subject_actor_->skin(t, vertices_.data());
     full_->update_vertices(subject_in_full_, vertices_.data());
-    subject_->update_vertices(subject_alone_, vertices_.data());
   }
   for (auto& w : pedestrians_) {
     const bool seen = !slice || slice->may_reach(w.actor->bounds(t, t));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "bml/sensors/builtin_sensors.hpp"
@@ -142,6 +143,49 @@ TEST(RayCaster, PacketsSingleRaysAndThreadCountsAgree) {
   EXPECT_GT(hits, rays.size() / 2);
   // Packets and single rays (and robust mode) may differ only on seams.
   EXPECT_LE(differ, 10u);
+}
+
+// cast_only sees one geometry (deforming, rigid or static) as the same scene with every other
+// geometry disabled does, through everything in front of it.
+TEST(RayCaster, CastOnlySeesOneGeometryAsIfItWereAlone) {
+  const SensorModel m = builtin_sensor("os1-64-512x10");
+  FiringSchedule s(m);
+  RayBatch rays = s.rays();
+  for (size_t i = 0; i < rays.size(); ++i) rays.oz[i] += 1.5f;
+  RayCaster all;
+  const DemoScene scene = build_demo_scene(all, 24);
+  all.commit();
+  std::vector<Hit> first, only, reference;
+  all.cast(rays, first);
+  // The figure, a static and a rigid (instanced) box, and the ground the boxes hide in part.
+  const auto first_of = [&](SemanticClass c) {
+    return *std::find_if(scene.occluders.begin(), scene.occluders.end(),
+                         [&](GeometryId g) { return all.surface(g).semantic == c; });
+  };
+  for (const GeometryId id : {scene.figure, first_of(SemanticClass::StaticOccluder),
+                              first_of(SemanticClass::DynamicOccluder), scene.ground}) {
+    RayCaster alone;
+    build_demo_scene(alone, 24);
+    for (GeometryId g = 0; g < static_cast<GeometryId>(alone.geometry_count()); ++g) alone.set_enabled(g, g == id);
+    alone.commit();
+    alone.cast(rays, reference);
+    all.cast_only(id, rays, only);
+    size_t seen = 0, behind = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_TRUE(!only[i].hit() || only[i].geometry == id);
+      seen += only[i].hit();
+      behind += only[i].hit() && first[i].geometry != id;
+      EXPECT_EQ(only[i].hit(), reference[i].hit()) << "geometry " << id << ", ray " << i;
+      if (only[i].hit() && reference[i].hit()) {
+        EXPECT_NEAR(only[i].distance, reference[i].distance, 1e-4f);
+      }
+    }
+    EXPECT_GT(seen, 20u) << "geometry " << id;
+    if (id == scene.ground) {
+      EXPECT_GT(behind, 1000u);
+    }
+  }
+  EXPECT_THROW(all.cast_only(999, rays, only), InputError);
 }
 
 TEST(RayCaster, RejectsBadMeshes) {

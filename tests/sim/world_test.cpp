@@ -173,7 +173,6 @@ TEST(World, PedestrianHidesTheSubjectWhileWalkingPast) {
   // A ray from the sensor to the subject's pelvis ends on the pedestrian in the full scene.
   world.pose(crossing);
   world.full().commit();
-  world.subject_only().commit();
   const Eigen::Vector3d o = layout.world_from_sensor.translation();
   const Eigen::Vector3d d = (world.joints_world(crossing).row(3).transpose() - o).normalized();  // spine1
   bml::sensors::RayBatch ray;
@@ -187,9 +186,10 @@ TEST(World, PedestrianHidesTheSubjectWhileWalkingPast) {
   EXPECT_EQ(labels.semantic, bml::sensors::SemanticClass::Pedestrian);
   EXPECT_GT(labels.instance_id, 0);
   EXPECT_NEAR(hit[0].distance, 3.0, 0.5);
-  world.subject_only().cast(ray, hit);
+  world.full().cast_only(world.subject_geometry(), ray, hit);
   ASSERT_TRUE(hit[0].hit());
-  EXPECT_EQ(world.subject_only().labels(hit[0]).semantic, bml::sensors::SemanticClass::Human);
+  EXPECT_EQ(hit[0].geometry, world.subject_geometry());
+  EXPECT_EQ(world.full().labels(hit[0]).semantic, bml::sensors::SemanticClass::Human);
 }
 
 // With drive physics the subject's humanoid tracks a straight walk closely on open ground, stands on

@@ -78,6 +78,9 @@ class RayCaster {
   void cast(const RayBatch& rays, std::vector<Hit>& hits, size_t begin = 0, size_t end = SIZE_MAX) const;
   // The same on the calling thread only; hits must already hold rays.size() entries.
   void cast_serial(const RayBatch& rays, std::vector<Hit>& hits, size_t begin, size_t end) const;
+  // Casts every ray of `rays` as if geometry `only` were alone in the committed scene (the other
+  // geometry is traversed but never hit; no commit of a second scene needed).
+  void cast_only(GeometryId only, const RayBatch& rays, std::vector<Hit>& hits) const;
   // Runs fn(begin, end) over [0, n) in chunks of about `grain`, on the caster's threads.
   void parallel(size_t n, size_t grain, const std::function<void(size_t, size_t)>& fn) const;
   HitLabels labels(const Hit& hit) const;

@@ -21,18 +21,6 @@
 
 namespace bml::sensors {
 
-struct SweepOptions {
-  int slices = 64;
-  bool per_column = false;
-  // Frame index for the random streams and absolute start time of the frame (s).
-  uint64_t frame = 0;
-  double start_time_s = 0.0;
-  // Skip slices whose rays cannot reach the scene's bounds.
-  bool cull = true;
-  // When set (world frame), only slices that can reach this box are cast at all.
-  std::optional<Eigen::AlignedBox3d> region;
-};
-
 // The time slice about to be cast: its mid time, columns, and a conservative reach test.
 struct Slice {
   double t = 0.0;  // absolute mid time (s)
@@ -44,6 +32,32 @@ struct Slice {
   Eigen::Isometry3d sensor_from_world = Eigen::Isometry3d::Identity();
   double azimuth_centre = 0.0, azimuth_half_width = 3.2;  // rad; >= pi means every direction
   double position_margin_m = 0.0;                         // beam origins and sensor travel
+};
+
+// One slice's rays on the posed, committed world, for work that needs the same rays at the
+// same times (SweepOptions::after_slice): rays [begin, end) of `local` (the frame's
+// sensor-frame rays), and the world-from-sensor pose of each column from slice.first_column.
+struct SliceRays {
+  const Slice& slice;
+  const RayBatch& local;
+  size_t begin, end;
+  const std::vector<Eigen::Isometry3d>& column_pose;
+};
+
+struct SweepOptions {
+  int slices = 64;
+  bool per_column = false;
+  // Frame index for the random streams and absolute start time of the frame (s).
+  uint64_t frame = 0;
+  double start_time_s = 0.0;
+  // Skip slices whose rays cannot reach the scene's bounds.
+  bool cull = true;
+  // When set (world frame), only slices that can reach this box are cast at all.
+  std::optional<Eigen::AlignedBox3d> region;
+  // Called for every slice that is cast, after its points are made (the caster still posed).
+  std::function<void(const SliceRays&)> after_slice;
+  // False: no points, only the world posed slice by slice for after_slice.
+  bool cast = true;
 };
 
 // Poses the world for the slice (update poses / vertices of the caster; no commit needed).

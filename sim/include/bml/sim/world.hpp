@@ -3,7 +3,7 @@
 // layout's generated MJCF: ground, static occluders, free ones stepped by mj_step,
 // the subject's and pedestrians' kinematic proxies); the subject's and the
 // pedestrians' skinned meshes follow their motions. pose(t) advances physics to
-// t and mirrors every geometry into the ray casters.
+// t and mirrors every geometry into the ray caster.
 #include <bml/bodies/body_model.hpp>
 #include <bml/bodies/motion_clip.hpp>
 #include <bml/scenes/layout.hpp>
@@ -43,16 +43,17 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  // Poses both casters for absolute time t. Times may repeat (the same slice of
+  // Poses the caster for absolute time t. Times may repeat (the same slice of
   // another sweep) but never go backwards past the last new time.
   void pose(double t);
   // The same for a sweep's slice; the subject is disabled (not skinned) in slices whose rays
   // cannot reach it.
   void pose(const sensors::Slice& slice);
 
-  // Everything (ground, occluders, pedestrians, subject), and the subject alone (occlusion reference).
+  // Everything (ground, occluders, pedestrians, subject); the subject's geometry in it, which
+  // RayCaster::cast_only sees alone (the occlusion reference).
   sensors::RayCaster& full() { return *full_; }
-  sensors::RayCaster& subject_only() { return *subject_; }
+  sensors::GeometryId subject_geometry() const { return subject_in_full_; }
 
   // World box holding the subject's mesh at every time in [t0, t1].
   Eigen::AlignedBox3d subject_bounds(double t0, double t1);
@@ -87,8 +88,8 @@ class World {
   scenes::Layout layout_;
   std::unique_ptr<SkinnedActor> subject_actor_;
   std::unique_ptr<SubjectTracker> tracker_;  // drive physics
-  std::unique_ptr<sensors::RayCaster> full_, subject_;
-  sensors::GeometryId subject_in_full_ = -1, subject_alone_ = -1;
+  std::unique_ptr<sensors::RayCaster> full_;
+  sensors::GeometryId subject_in_full_ = -1;
   std::vector<std::pair<size_t, sensors::GeometryId>> dynamic_occluders_;    // (layout box, geometry)
   std::vector<std::pair<size_t, sensors::GeometryId>> kinematic_occluders_;  // (layout occluder, geometry)
   std::vector<std::pair<size_t, sensors::GeometryId>> scheduled_occluders_;  // present only in their window
