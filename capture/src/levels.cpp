@@ -32,6 +32,8 @@ LevelBuilder::LevelBuilder(LevelSchedule schedule) : schedule_(std::move(schedul
   for (size_t l = 0; l + 1 < knots_.size(); ++l) {
     resample_.push_back(resample_matrix(knots_[l], knots_[l + 1]));
   }
+  if (schedule_.fit == CoarseFit::kDct) coarse_ = make_representation("dct");
+  if (schedule_.fit == CoarseFit::kBspline) coarse_ = make_representation("bspline");
 }
 
 std::vector<BezierChain> LevelBuilder::chains(const Trajectory& window, TadStats* stats) const {
@@ -58,6 +60,14 @@ std::vector<BezierChain> LevelBuilder::chains(const Trajectory& window, TadStats
       fine_level = static_cast<int>(l);
     } else if (schedule_.fit == CoarseFit::kNatural) {
       out[l] = fit_natural_chain(knots_[l], at_anchors(l));
+    } else if (coarse_) {
+      // The reconstruction with the level's budget, and its velocity from the spline through its frames.
+      const auto& anchors = plans_[l].anchors();
+      const Trajectory r = coarse_->reconstruct(window, static_cast<int>(anchors.size()));
+      const Trajectory v = evaluate(fit_natural_chain(r), knots_[l], Derivative::kVelocity);
+      Trajectory p(static_cast<Eigen::Index>(anchors.size()), window.cols());
+      for (size_t i = 0; i < anchors.size(); ++i) p.row(static_cast<Eigen::Index>(i)) = r.row(anchors[i]);
+      out[l] = hermite_chain(knots_[l], p, v);
     } else {
       out[l] = plans_[l].degrade(fine, stats);
     }
@@ -142,6 +152,20 @@ Trajectory end_handle_mask(int anchors, int joints) {
     mask.row(anchors - 1).segment<3>(9 * k + 6).setZero();
   }
   return mask;
+}
+
+BezierChain hermite_chain(const Eigen::VectorXd& knots, const Trajectory& points, const Trajectory& velocity) {
+  const Eigen::Index n = knots.size();
+  if (points.rows() != n || velocity.rows() != n || velocity.cols() != points.cols() || n < 2)
+    throw std::invalid_argument("hermite_chain: need two or more knots, one point and one velocity per knot");
+  BezierChain c{knots, points, points, points};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double before = i > 0 ? knots[i] - knots[i - 1] : knots[1] - knots[0];
+    const double after = i + 1 < n ? knots[i + 1] - knots[i] : knots[n - 1] - knots[n - 2];
+    c.in_handles.row(i) = points.row(i) - (before / 3.0) * velocity.row(i);
+    c.out_handles.row(i) = points.row(i) + (after / 3.0) * velocity.row(i);
+  }
+  return c;
 }
 
 }  // namespace bml::capture

@@ -17,13 +17,16 @@ void validate(const TrainConfig& c) {
 }
 
 const std::vector<std::string>& ablation_names() {
-  static const std::vector<std::string> names = {"linear", "no_tad", "single_level", "no_block_mask", "no_mma"};
+  static const std::vector<std::string> names = {"linear",       "dct",           "bspline", "no_tad",
+                                                 "single_level", "no_block_mask", "no_mma"};
   return names;
 }
 
 TrainConfig with_ablation(TrainConfig c, const std::string& name) {
   if (name == "linear") {
     c.level_fit = "linear";
+  } else if (name == "dct" || name == "bspline") {
+    c.level_fit = name;
   } else if (name == "no_tad") {
     c.level_fit = "natural";
   } else if (name == "single_level") {
@@ -33,13 +36,17 @@ TrainConfig with_ablation(TrainConfig c, const std::string& name) {
   } else if (name == "no_mma") {
     c.mma = false;
   } else {
-    throw InputError("ablation '" + name + "' is not one of linear, no_tad, single_level, no_block_mask, no_mma");
+    throw InputError("ablation '" + name + "' is not one of linear, dct, bspline, no_tad, single_level, no_block_mask, no_mma");
   }
   return c;
 }
 
 CoarseFit level_fit(const TrainConfig& c) {
-  return c.level_fit == "natural" ? CoarseFit::kNatural : c.level_fit == "linear" ? CoarseFit::kLinear : CoarseFit::kTad;
+  if (c.level_fit == "natural") return CoarseFit::kNatural;
+  if (c.level_fit == "linear") return CoarseFit::kLinear;
+  if (c.level_fit == "dct") return CoarseFit::kDct;
+  if (c.level_fit == "bspline") return CoarseFit::kBspline;
+  return CoarseFit::kTad;
 }
 
 WindowOptions window_options(const TrainConfig& c, int stride) {

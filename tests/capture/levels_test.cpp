@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "bml/capture/resample.hpp"
 #include "bml/capture/synthetic_motion.hpp"
 
@@ -132,6 +134,62 @@ TEST(Levels, LinearAndNaturalFitsSwapTheRepresentationOnTheSameAnchors) {
   EXPECT_LT((natural[2].in_handles - tad[2].in_handles).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_GT((natural[0].out_handles - tad[0].out_handles).cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_GT((linear[2].out_handles - tad[2].out_handles).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+// The DCT and B-spline fits: each coarse level passes through that representation's reconstruction
+// with the level's budget at its anchors, tangent to it; a straight walk (in the B-spline's span)
+// stays exact at every frame, a slow cosine (in the DCT's) at the anchors; the fine level is the
+// frame chain, and the coarse levels are neither TAD's nor each other's.
+TEST(Levels, DctAndBsplineFitsCarryTheirReconstructionInTheLevelChains) {
+  const Trajectory w = window(16, 5);
+  LevelSchedule schedule;
+  schedule.frames = 16;
+  const auto chains_with = [&](CoarseFit fit, const Trajectory& x) {
+    schedule.fit = fit;
+    return LevelBuilder(schedule).chains(x);
+  };
+  schedule.fit = CoarseFit::kTad;
+  const LevelBuilder builder(schedule);
+  const auto tad = chains_with(CoarseFit::kTad, w);
+  std::vector<std::vector<BezierChain>> fits;
+  for (const auto& [fit, name] : {std::pair{CoarseFit::kDct, "dct"}, std::pair{CoarseFit::kBspline, "bspline"}}) {
+    const auto chains = chains_with(fit, w);
+    ASSERT_EQ(chains.size(), 3u);
+    const auto rep = make_representation(name);
+    for (int l = 0; l < 2; ++l) {
+      const auto& anchors = builder.anchor_frames(l);
+      const Trajectory r = rep->reconstruct(w, static_cast<int>(anchors.size()));
+      const BezierChain through = fit_natural_chain(r);
+      for (size_t i = 0; i < anchors.size(); ++i) {
+        EXPECT_LT((chains[l].anchors.row(i) - r.row(anchors[i])).cwiseAbs().maxCoeff(), 1e-12) << name;
+        EXPECT_LT((evaluate(chains[l], anchors[i], Derivative::kVelocity) -
+                   evaluate(through, anchors[i], Derivative::kVelocity))
+                      .cwiseAbs()
+                      .maxCoeff(),
+                  1e-9)
+            << name << " level " << l << " anchor " << i;
+      }
+      EXPECT_GT((chains[l].out_handles - tad[l].out_handles).cwiseAbs().maxCoeff(), 1e-4) << name;
+    }
+    EXPECT_LT((chains[2].in_handles - tad[2].in_handles).cwiseAbs().maxCoeff(), 1e-12) << name;
+    fits.push_back(chains);
+  }
+  EXPECT_GT((fits[0][0].anchors - fits[1][0].anchors).cwiseAbs().maxCoeff(), 1e-4);
+
+  Trajectory walk(16, w.cols());
+  for (int f = 0; f < 16; ++f)
+    for (int c = 0; c < w.cols(); ++c) walk(f, c) = 0.1 * c + 0.02 * (c % 3 + 1) * f;
+  for (const BezierChain& chain : chains_with(CoarseFit::kBspline, walk))
+    EXPECT_LT((sample_frames(chain, 16) - walk).cwiseAbs().maxCoeff(), 1e-6);
+  Trajectory slow(16, w.cols());
+  for (int f = 0; f < 16; ++f)
+    for (int c = 0; c < w.cols(); ++c) slow(f, c) = 0.1 * c + 0.3 * std::cos(M_PI * (f + 0.5) / 16);
+  const auto dct = chains_with(CoarseFit::kDct, slow);
+  for (int l = 0; l < 3; ++l) {
+    const auto& anchors = builder.anchor_frames(l);
+    for (size_t i = 0; i < anchors.size(); ++i)
+      EXPECT_LT((dct[l].anchors.row(i) - slow.row(anchors[i])).cwiseAbs().maxCoeff(), 1e-9) << l;
+  }
 }
 
 }  // namespace

@@ -3,17 +3,22 @@
 // fine chain on the P1 anchors, packed as M_s x K x 9 = [anchor, in-handle, out-handle].
 // Levels run coarse to fine; Resample maps each level onto the next one's knots.
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "bml/capture/bezier_chain.hpp"
+#include "bml/capture/representation.hpp"
 #include "bml/capture/tad.hpp"
 
 namespace bml::capture {
 
 // How a level's chain is fitted on its anchors (the representation ablation): TAD of the fine
-// chain (the method), the natural spline through the anchors ("no TAD"), or straight segments
-// between them (linear keyframes, handles at the chord's thirds; the fine level too).
-enum class CoarseFit { kTad, kNatural, kLinear };
+// chain (the method), the natural spline through the anchors ("no TAD"), straight segments
+// between them (linear keyframes, handles at the chord's thirds; the fine level too), or the
+// window as DCT truncation (k = M coefficients) or cubic B-spline least squares (n_c = M control
+// points, at least 4) reconstructs it with the level's budget M = its anchor count, carried in the
+// level's chain: through the reconstruction at the anchors, tangent to it there (Hermite).
+enum class CoarseFit { kTad, kNatural, kLinear, kDct, kBspline };
 
 struct LevelSchedule {
   int frames = 32;
@@ -46,6 +51,7 @@ class LevelBuilder {
   std::vector<TadPlan> plans_;
   std::vector<Eigen::VectorXd> knots_;
   std::vector<Eigen::MatrixXd> resample_;
+  std::shared_ptr<const Representation> coarse_;  // kDct, kBspline
 };
 
 // A chain as M x 9K: joint k in columns 9k + 3c + d with c = 0 anchor, 1 in-handle,
@@ -58,5 +64,8 @@ Trajectory end_handle_mask(int anchors, int joints);
 // Straight segments through `points` at `knots`, as a chain (handles at the chords' thirds; the
 // unused end handles continue the end segments).
 BezierChain linear_chain(const Eigen::VectorXd& knots, const Trajectory& points);
+// The chain through `points` at `knots` with velocity (per frame) `velocity` at each knot: handles
+// a third of the neighbouring segment along it (the end handles continue the end tangents).
+BezierChain hermite_chain(const Eigen::VectorXd& knots, const Trajectory& points, const Trajectory& velocity);
 
 }  // namespace bml::capture

@@ -78,8 +78,9 @@ struct TrainConfig {
             cfg::doc("frame stride of each motion level, coarse first, ending in 1 ([1]: one level)").range(1, 256));
     v.field("level_fit", level_fit,
             cfg::doc("chains of the levels: tad (the method), natural (spline through the anchors, \"no TAD\"), "
-                     "linear (keyframes)")
-                .one_of({"tad", "natural", "linear"}));
+                     "linear (keyframes), dct or bspline (the window as that representation reconstructs it "
+                     "with the level's budget)")
+                .one_of({"tad", "natural", "linear", "dct", "bspline"}));
     v.field("block_mask", block_mask, cfg::doc("block-wise causal attention mask (false: full attention)"));
     v.field("mma", mma, cfg::doc("Multi-level Motion Aggregator (false: joints from the finest level)"));
     v.field("encoder", encoder,
@@ -123,7 +124,8 @@ WindowOptions window_options(const TrainConfig& config, int stride);
 // InputError for combinations a field check cannot see (the level strides against the window).
 void validate(const TrainConfig& config);
 // The paper's BMLiCap ablations (§12), each one switch away from the method: linear (keyframes),
-// no_tad (natural spline through the anchors), single_level (L = 1), no_block_mask, no_mma.
+// dct and bspline (levels as those representations reconstruct the window), no_tad (natural spline
+// through the anchors), single_level (L = 1), no_block_mask, no_mma.
 const std::vector<std::string>& ablation_names();
 // `config` with the ablation `name` applied; InputError for an unknown name.
 TrainConfig with_ablation(TrainConfig config, const std::string& name);
