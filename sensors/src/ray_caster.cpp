@@ -52,6 +52,7 @@ struct Entry {
   std::vector<uint32_t> triangles;  // for nearest-vertex labels
   size_t vertex_count = 0;
   Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
+  Eigen::Matrix<float, 3, 4> transform = Eigen::Matrix<float, 3, 4>::Zero();  // rigid: as Embree has it
   SurfaceLabels labels;
   bool enabled = true;
 };
@@ -145,9 +146,14 @@ struct RayCaster::Impl {
     return entries[id];
   }
 
-  static void set_transform(RTCGeometry inst, const Eigen::Isometry3d& pose) {
-    Eigen::Matrix<float, 3, 4> m = pose.matrix().topRows<3>().cast<float>();
-    rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m.data());
+  // Places a rigid mesh; false (and nothing for Embree to rebuild) when it is already there.
+  static bool set_transform(Entry& e, const Eigen::Isometry3d& pose) {
+    const Eigen::Matrix<float, 3, 4> m = pose.matrix().topRows<3>().cast<float>();
+    if (m == e.transform) return false;
+    e.transform = m;
+    e.rotation = m.leftCols<3>();
+    rtcSetGeometryTransform(e.geometry, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, e.transform.data());
+    return true;
   }
 
   void finish_hit(float dx, float dy, float dz, float tfar, float ngx, float ngy, float ngz, unsigned geom,
@@ -282,8 +288,7 @@ GeometryId RayCaster::add_rigid_mesh(const TriangleMesh& mesh, SurfaceLabels lab
   rtcCommitScene(e.instanced);
   e.geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
   rtcSetGeometryInstancedScene(e.geometry, e.instanced);
-  Impl::set_transform(e.geometry, world_from_mesh);
-  e.rotation = world_from_mesh.linear().cast<float>();
+  Impl::set_transform(e, world_from_mesh);
   rtcCommitGeometry(e.geometry);
   e.triangles = mesh.triangles;
   e.vertex_count = mesh.vertex_count();
@@ -305,9 +310,7 @@ GeometryId RayCaster::add_deforming_mesh(const TriangleMesh& mesh, SurfaceLabels
 
 void RayCaster::set_pose(GeometryId id, const Eigen::Isometry3d& world_from_mesh) {
   Entry& e = impl_->entry(id, Kind::Rigid, "a rigid mesh");
-  Impl::set_transform(e.geometry, world_from_mesh);
-  e.rotation = world_from_mesh.linear().cast<float>();
-  rtcCommitGeometry(e.geometry);
+  if (Impl::set_transform(e, world_from_mesh)) rtcCommitGeometry(e.geometry);
 }
 
 void RayCaster::update_vertices(GeometryId id, const float* xyz) {
