@@ -8,6 +8,8 @@
 #include "bml/core/npy.hpp"
 #include "bml/scenes/layout.hpp"
 #include "bml/sensors/sensor_spec.hpp"
+#include "bml/sensors/sweep.hpp"
+#include "bml/sensors/noise_model.hpp"
 #include "bml/sim/generator.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
@@ -42,6 +44,41 @@ TEST(OcclusionMeter, NoOccludersMeansNoOcclusionAndAWallOccludes) {
   // Feet (parts 7, 8, 10, 11) are behind a 1 m wall; the head (15) is not.
   EXPECT_LT(half.part_visibility[10], 0.5);
   EXPECT_GT(half.part_visibility[15], 0.8);
+}
+
+// Measured inside a noisy sweep of the frame (the generator's way) or on its own, the counts are the
+// same: the meter casts its own clean rays on each slice the sweep poses.
+TEST(OcclusionMeter, InsideANoisySweepItCountsWhatItCountsAlone) {
+  bml::scenes::SceneSpec scene = bml::test::clear_view_scene();
+  const bml::sensors::SensorSpec sensor = bml::test::clear_view_sensor();
+  auto layout = bml::scenes::sample_layout(scene, sensor, 5, 0);
+  layout.occluders.push_back(bml::scenes::occluder_wall(scene, layout, 1.0));
+  const auto model = bml::sensors::resolve_sensor(sensor);
+  const bml::sensors::FiringSchedule schedule(model);
+  const bml::sensors::NoiseModel noise(bml::sensors::NoiseConfig{}, model, 7);
+  const auto pose = [&](double) { return layout.world_from_sensor; };
+  bml::sim::World world(layout, bml::bodies::open_body(), bml::test::idle_motion(), 500, 0.2, 0.5);
+  bml::sim::OcclusionMeter alone(schedule, 4), inside(schedule, 4);
+  bml::sensors::Sweep sweep(schedule, &noise);
+  for (uint64_t f = 0; f < 2; ++f) {
+    const double t0 = static_cast<double>(f) * schedule.frame_period_s();
+    bml::sensors::SweepOptions o;
+    o.slices = 4;
+    o.frame = f;
+    o.start_time_s = t0;
+    inside.begin(world, t0);
+    o.after_slice = [&](const bml::sensors::SliceRays& rays) { inside.add(world, rays); };
+    const auto& points = sweep.run(
+        world.full(), [&](const bml::sensors::Slice& slice, bml::sensors::RayCaster&) { world.pose(slice); }, pose, o);
+    EXPECT_GT(points.size(), 100u);
+    const auto embedded = inside.finish();
+    const auto own = alone.measure(world, pose, f, t0);
+    EXPECT_GT(own.unoccluded, 50);
+    EXPECT_GT(own.ratio, 0.15);
+    EXPECT_EQ(embedded.visible, own.visible) << "frame " << f;
+    EXPECT_EQ(embedded.unoccluded, own.unoccluded) << "frame " << f;
+    for (int p = 0; p < 24; ++p) EXPECT_EQ(embedded.part_visibility[p], own.part_visibility[p]) << p;
+  }
 }
 
 // The controller tests' scene: an OS1-64 (512 columns unless asked) with 4 slices, no clutter,
