@@ -14,8 +14,9 @@
 namespace {
 
 struct Options {
-  int frames = 20;
-  int sequences = 2;
+  // The default dataset's sequence length (configs/generate.yaml), four sequences.
+  int frames = 64;
+  int sequences = 4;
   int workers = 0;  // 0 = one per thread
 };
 

@@ -9,9 +9,11 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// Draw slots per ray in a frame stream.
-constexpr uint64_t kSlots = 8;
-enum Slot : uint64_t { kJitterA = 0, kJitterB = 1, kRangeA = 2, kRangeB = 3, kDetect = 4, kDrop = 5 };
+// Draws per (ray, return) in a frame stream: one Philox block. The jitter stream uses words 0
+// and 1 of a ray's first return; the return stream all four words of each return.
+constexpr uint64_t kSlots = 4;
+enum JitterSlot : uint64_t { kJitterA = 0, kJitterB = 1 };
+enum ReturnSlot : uint64_t { kDetect = 0, kDrop = 1, kRangeA = 2, kRangeB = 3 };
 
 // Uniform in (0, 1) from one 32-bit draw (one Philox block per call).
 double unit_at(const Stream& s, uint64_t k) {
@@ -23,17 +25,23 @@ double normal_at(const Stream& s, uint64_t a, uint64_t b) {
   return std::sqrt(-2.0 * std::log(unit_at(s, a))) * std::cos(2.0 * M_PI * unit_at(s, b));
 }
 
-// A standard normal from two 32-bit draws (Box-Muller) in single precision: per-ray angular and
-// range offsets need no more, and float log/sin/cos cost a third of double's.
-float normal_from(uint32_t a, uint32_t b) {
-  const float u1 = static_cast<float>((a + 0.5) * 0x1.0p-32);
-  const float u2 = static_cast<float>((b + 0.5) * 0x1.0p-32);
-  return std::sqrt(-2.0f * std::log(u1)) * std::cos(2.0f * static_cast<float>(M_PI) * u2);
+// The open unit interval from one 32-bit draw in single precision: at least 2^-33, at most 1.
+float unit_float(uint32_t w) {
+  return static_cast<float>(w) * 0x1.0p-32f + 0x1.0p-33f;
 }
 
-// Slot of ray `ray`, echo `ret` (returns share the jitter draws of their ray).
-uint64_t slot(uint64_t ray, int ret, Slot s) {
-  return (ray * 4 + static_cast<uint64_t>(ret)) * kSlots + s;
+// A standard normal pair from two 32-bit draws (Box-Muller) in single precision: per-ray angular
+// and range offsets need no more.
+void normal_pair(uint32_t a, uint32_t b, float& n1, float& n2) {
+  const float radius = std::sqrt(-2.0f * std::log(unit_float(a)));
+  const float angle = 2.0f * static_cast<float>(M_PI) * (static_cast<float>(b) * 0x1.0p-32f);
+  n1 = radius * std::cos(angle);
+  n2 = radius * std::sin(angle);
+}
+
+// The draws of ray `ray`, echo `ret` (returns share the jitter draws of their ray).
+uint64_t block_of_return(uint64_t ray, int ret) {
+  return (ray * 4 + static_cast<uint64_t>(ret)) * kSlots / 4;
 }
 
 }  // namespace
@@ -102,7 +110,7 @@ NoiseDraws NoiseModel::draws(uint64_t frame) const {
 
 double NoiseModel::max_direction_error_rad() const {
   double e = 0.0;
-  // unit_at() >= 2^-33, so the Box-Muller radius is below sqrt(66 ln 2) = 6.77 sigma.
+  // unit_float() >= 2^-33, so the Box-Muller radius is below sqrt(66 ln 2) = 6.77 sigma.
   if (config_.enabled && config_.angular_jitter) e += 6.8 * config_.jitter_sigma_deg * kDeg;
   if (footprint_enabled()) {
     double fp = 0.0;
@@ -124,28 +132,29 @@ NoisyReturn NoiseModel::apply(const Echo& echo, int beam, uint64_t frame, uint64
 
 Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, const NoiseDraws& draws, uint64_t ray) const {
   if (!config_.enabled || !config_.angular_jitter || config_.jitter_sigma_deg <= 0.0) return dir;
-  const Stream& s = draws.jitter;
   const auto sigma = static_cast<float>(config_.jitter_sigma_deg * kDeg);
-  // Both Box-Muller outputs of one pair of uniforms, in single precision (offsets of ~1e-4 rad).
-  // Slots A and B share one Philox block (slot groups are 8-aligned).
-  static_assert(kSlots % 4 == 0 && kJitterA == 0 && kJitterB == 1);
-  const auto words = s.block_at(slot(ray, 0, kJitterA) / 4);
-  const float u1 = static_cast<float>((words[0] + 0.5) * 0x1.0p-32);
-  const float angle = 2.0f * static_cast<float>(M_PI) * static_cast<float>((words[1] + 0.5) * 0x1.0p-32);
-  const float radius = sigma * std::sqrt(-2.0f * std::log(u1));
-  const float a = radius * std::cos(angle), b = radius * std::sin(angle);
+  static_assert(kJitterA == 0 && kJitterB == 1);
+  const auto words = draws.jitter.block_at(block_of_return(ray, 0));
+  float a, b;
+  normal_pair(words[kJitterA], words[kJitterB], a, b);
+  a *= sigma;
+  b *= sigma;
   // Two axes perpendicular to the ray: dir x Z, or dir x X near the poles, normalised.
   const bool steep = std::abs(dir.z()) >= 0.9f;
   const Eigen::Vector3f side = steep ? Eigen::Vector3f(0.0f, dir.z(), -dir.y()) : Eigen::Vector3f(dir.y(), -dir.x(), 0.0f);
   const Eigen::Vector3f e1 = side / std::sqrt(side.squaredNorm());
   const Eigen::Vector3f e2 = dir.cross(e1);
   const Eigen::Vector3f v = dir + a * e1 + b * e2;
-  return v / std::sqrt(v.squaredNorm());
+  // Normalised: within 2e-4 of unit length, 1/sqrt(q) ~ 1 - (q - 1) / 2 is off by 3/8 (q - 1)^2,
+  // under float rounding, with no square root or division per ray.
+  const float q = v.squaredNorm();
+  return std::abs(q - 1.0f) < 2e-4f ? Eigen::Vector3f(v * (1.5f - 0.5f * q)) : Eigen::Vector3f(v / std::sqrt(q));
 }
 
 double NoiseModel::intensity(double reflectivity, double cos_incidence, double range_m) const {
   const double r = std::max(range_m, 1e-3);
-  return reflectivity * cos_incidence / (r * r) * std::exp(-2.0 * config_.atmospheric_loss_per_m * r);
+  const double e = reflectivity * cos_incidence / (r * r);
+  return config_.atmospheric_loss_per_m == 0.0 ? e : e * std::exp(-2.0 * config_.atmospheric_loss_per_m * r);
 }
 
 double NoiseModel::snr(double intensity) const {
@@ -164,8 +173,10 @@ double NoiseModel::range_sigma(double range_m, double snr) const {
 
 double NoiseModel::detection_probability(double snr, double cos_incidence) const {
   if (cos_incidence < cos_max_incidence_) return 0.0;
-  const double x = std::log(std::max(snr, 1e-300) / config_.snr_threshold) / config_.detection_width;
-  return 1.0 / (1.0 + std::exp(-x));
+  // In single precision (relative error ~1e-7): it only decides against one 32-bit draw.
+  const auto ratio = static_cast<float>(std::clamp(snr / config_.snr_threshold, 1e-30, 1e30));
+  const float x = std::log(ratio) / static_cast<float>(config_.detection_width);
+  return 1.0f / (1.0f + std::exp(-x));
 }
 
 std::vector<Echo> NoiseModel::form_echoes(std::vector<SurfaceSample> samples) const {
@@ -227,28 +238,23 @@ NoisyReturn NoiseModel::apply(const Echo& echo, int beam, const NoiseDraws& draw
   out.range_m = echo.range_m;
   out.kept = true;
   if (!config_.enabled) return out;
-  const Stream& s = draws.ret;
-  // The echo's slots: range A/B in one Philox block, detection/dropout in the next (the same
-  // values as single draws of those slots).
-  static_assert(kSlots == 8 && kRangeA == 2 && kRangeB == 3 && kDetect == 4 && kDrop == 5);
-  const uint64_t block = slot(ray, return_index, kJitterA) / 4;
-  const auto unit = [](uint32_t w) { return (w + 0.5) * 0x1.0p-32; };
+  // The echo's four draws, one Philox block: detection, dropout, and the range noise pair.
+  const auto w = draws.ret.block_at(block_of_return(ray, return_index));
+  const auto unit = [](uint32_t v) { return (v + 0.5) * 0x1.0p-32; };
   // Bias and Gaussian range noise along the ray.
   if (config_.bias) out.range_m += bias_[beam];
   if (config_.range_noise) {
     const double sigma = range_sigma(echo.range_m, out.snr);
-    const auto w = s.block_at(block);
-    out.range_m += sigma * normal_from(w[2], w[3]);
+    float n1, n2;
+    normal_pair(w[kRangeA], w[kRangeB], n1, n2);
+    out.range_m += sigma * n1;
   }
   // Detection from SNR and incidence, then random dropout.
-  if (config_.detection || config_.dropout) {
-    const auto w = s.block_at(block + 1);
-    if (config_.detection) {
-      const double p = detection_probability(out.snr, echo.cos_incidence);
-      if (p < 1.0 && unit(w[0]) >= p) out.kept = false;
-    }
-    if (config_.dropout && unit(w[1]) < config_.dropout_probability) out.kept = false;
+  if (config_.detection) {
+    const double p = detection_probability(out.snr, echo.cos_incidence);
+    if (p < 1.0 && unit(w[kDetect]) >= p) out.kept = false;
   }
+  if (config_.dropout && unit(w[kDrop]) < config_.dropout_probability) out.kept = false;
   if (config_.quantisation && quantum_ > 0.0) out.range_m = std::round(out.range_m / quantum_) * quantum_;
   if (config_.range_limits && (out.range_m < min_range_ || out.range_m > max_range_)) out.kept = false;
   return out;

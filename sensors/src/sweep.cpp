@@ -51,6 +51,12 @@ struct Sweep::Impl {
     }
   }
 
+  // R v spelled out: Eigen's 3x3 product is an out-of-line call at -O2, once per ray.
+  static Eigen::Vector3f rotate(const Eigen::Matrix3f& r, const Eigen::Vector3f& v) {
+    return {r(0, 0) * v.x() + r(0, 1) * v.y() + r(0, 2) * v.z(), r(1, 0) * v.x() + r(1, 1) * v.y() + r(1, 2) * v.z(),
+            r(2, 0) * v.x() + r(2, 1) * v.y() + r(2, 2) * v.z()};
+  }
+
   void store_world_ray(size_t j, const Eigen::Vector3f& org, const Eigen::Vector3f& dir) {
     world.ox[j] = org.x();
     world.oy[j] = org.y();
@@ -70,12 +76,12 @@ struct Sweep::Impl {
       const size_t c = local.column[i] - c0;
       const Eigen::Matrix3f& rot = rotation[c];
       const Eigen::Vector3f org =
-          rot * Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i]) + translation[c];
+          rotate(rot, Eigen::Vector3f(local.ox[i], local.oy[i], local.oz[i])) + translation[c];
       Eigen::Vector3f d(local.dx[i], local.dy[i], local.dz[i]);
       if (noise) d = noise->jitter(d, *draws, i);
       const uint32_t* at = &layout.position[k * subs];
       if (subs == 1) {
-        store_world_ray(at[0], org, rot * d);
+        store_world_ray(at[0], org, rotate(rot, d));
         continue;
       }
       // Footprint sub-rays span the divergence around the (jittered) direction.

@@ -105,16 +105,28 @@ TEST(NoiseModel, AngularJitterHasItsSigma) {
   c.jitter_sigma_deg = 0.1;
   const NoiseModel nm(c, os1(), 5);
   const Eigen::Vector3f d = Eigen::Vector3f(1, 2, 0.5f).normalized();
-  double s2 = 0;
+  // Two fixed axes across the beam: the offsets along each, their covariance, their quadrants.
+  const Eigen::Vector3f u = d.cross(Eigen::Vector3f::UnitZ()).normalized(), v = d.cross(u);
+  double s2 = 0, su = 0, sv = 0, suv = 0;
+  int quadrant[4] = {0, 0, 0, 0};
   for (int i = 0; i < kRays; ++i) {
     const Eigen::Vector3f j = nm.jitter(d, 0, i);
     EXPECT_NEAR(j.norm(), 1.0f, 1e-5f);
     const double a = std::acos(std::min(1.0f, j.dot(d)));
     s2 += a * a;
+    const double x = j.dot(u), y = j.dot(v);
+    su += x * x;
+    sv += y * y;
+    suv += x * y;
+    ++quadrant[(x < 0 ? 1 : 0) + (y < 0 ? 2 : 0)];
   }
-  // Two axes: E[angle^2] = 2 sigma^2.
+  // Two axes: E[angle^2] = 2 sigma^2, sigma^2 along each, uncorrelated, every direction alike.
   const double sigma = 0.1 * M_PI / 180;
   EXPECT_NEAR(std::sqrt(s2 / kRays / 2), sigma, 0.03 * sigma);
+  EXPECT_NEAR(std::sqrt(su / kRays), sigma, 0.04 * sigma);
+  EXPECT_NEAR(std::sqrt(sv / kRays), sigma, 0.04 * sigma);
+  EXPECT_NEAR(suv / kRays, 0.0, 0.05 * sigma * sigma);
+  for (int q : quadrant) EXPECT_NEAR(static_cast<double>(q) / kRays, 0.25, 0.02);
   EXPECT_EQ(NoiseModel(NoiseConfig::clean(), os1(), 5).jitter(d, 0, 1), d);
 }
 
@@ -123,7 +135,12 @@ TEST(NoiseModel, DetectionFollowsSnrAndIncidence) {
   const NoiseModel nm(c, os1(), 6);
   // A 10 % target at the 10 % range sits at the threshold: half are detected.
   const Echo at10 = echo_at(os1().range_at_10pct_m, 0.1);
-  EXPECT_NEAR(nm.detection_probability(nm.snr(at10.energy), 1.0), 0.5, 1e-9);
+  EXPECT_NEAR(nm.detection_probability(nm.snr(at10.energy), 1.0), 0.5, 1e-6);
+  // Single precision agrees with the logistic in double from faint to bright.
+  for (double snr = 1e-3; snr < 1e7; snr *= 1.37) {
+    const double x = std::log(snr / c.snr_threshold) / c.detection_width;
+    EXPECT_NEAR(nm.detection_probability(snr, 1.0), 1.0 / (1.0 + std::exp(-x)), 2e-6) << snr;
+  }
   EXPECT_NEAR(static_cast<double>(returns(nm, at10).kept) / kRays, 0.5, 0.015);
   // Twice the SNR: logistic(ln 2 / w).
   const Echo brighter = echo_at(os1().range_at_10pct_m, 0.2);
