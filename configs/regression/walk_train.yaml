@@ -42,6 +42,8 @@ train:
   lr: 2.0e-3
   warmup_steps: 2
   seed: 4245
+  # best.pt by the regressed joints, the output the evaluate bounds below score.
+  select_best: joints
 
 evaluate:
   split: val

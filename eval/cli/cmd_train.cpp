@@ -50,10 +50,10 @@ void train(const TrainOptions& o) {
   if (!s.history.empty()) {
     const auto& last = s.history.back();
     std::printf(
-        "train: epoch %d: val MPJPE %.1f mm (FK %.1f mm, PA %.1f mm); best %.1f mm; mean-pose baseline %.1f "
-        "mm\n",
+        "train: epoch %d: val MPJPE %.1f mm (FK %.1f mm, PA %.1f mm); best %.1f mm (select_best: %s); "
+        "mean-pose baseline %.1f mm\n",
         last.epoch, last.val_mpjpe_mm, last.val_mpjpe_fk_mm, last.val_pa_mpjpe_mm, s.best_val_mpjpe_mm,
-        s.mean_pose_mpjpe_mm);
+        c.select_best.c_str(), s.mean_pose_mpjpe_mm);
   }
   std::printf("train: checkpoints %s, %s; metrics %s\n", s.best.c_str(), s.last.c_str(),
               (run.out / "metrics.csv").c_str());

@@ -75,6 +75,15 @@ void expect_same_weights(const fs::path& a, const fs::path& b) {
   for (const auto& item : ba) ASSERT_TRUE(torch::equal(item.value(), bb[item.key()])) << item.key();
 }
 
+// best.pt holds the epoch with the lowest `metric` of the history, and the summary its value.
+void expect_best_is_lowest(const fs::path& out, const TrainSummary& s, double EpochRecord::*metric) {
+  const auto lowest = std::min_element(s.history.begin(), s.history.end(),
+                                       [&](const EpochRecord& a, const EpochRecord& b) { return a.*metric < b.*metric; });
+  EXPECT_EQ(s.best_val_mpjpe_mm, (*lowest).*metric);
+  BmlicapModel m(BmlicapConfig::tiny());
+  EXPECT_EQ(load_checkpoint(out / "best.pt", *m).epoch, lowest->epoch);
+}
+
 TEST(Trainer, WritesCheckpointsAndMetricsAndLearns) {
   const fs::path out = test::scratch_dir() / "run";
   capture::TrainConfig c = small_config();
@@ -91,6 +100,17 @@ TEST(Trainer, WritesCheckpointsAndMetricsAndLearns) {
   EXPECT_TRUE(std::isfinite(s.best_val_mpjpe_mm));
   EXPECT_GT(s.mean_pose_mpjpe_mm, 10.0);
   EXPECT_GT(s.train_windows, 4u);
+  expect_best_is_lowest(out, s, &EpochRecord::val_mpjpe_fk_mm);
+}
+
+TEST(Trainer, SelectBestJointsKeepsTheEpochOfTheLowestRegressedJointError) {
+  const fs::path out = test::scratch_dir() / "run";
+  capture::TrainConfig c = small_config();
+  c.epochs = 3;
+  c.select_best = "joints";
+  const TrainSummary s = train(c, run_in(out));
+  ASSERT_EQ(s.history.size(), 3u);
+  expect_best_is_lowest(out, s, &EpochRecord::val_mpjpe_mm);
 }
 
 TEST(Trainer, ResumeEndsWithTheParametersOfAnUninterruptedRun) {

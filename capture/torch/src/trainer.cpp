@@ -296,12 +296,17 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     summary.mean_pose_mpjpe_mm = v.mean_pose_mm;
     rec.seconds = seconds_since(t0);
     summary.history.push_back(rec);
-    const bool improved = rec.val_mpjpe_mm < best;
-    if (improved) best = rec.val_mpjpe_mm;
+    // The output select_best names decides which epoch best.pt keeps.
+    const double score = c.select_best == "joints" ? rec.val_mpjpe_mm : rec.val_mpjpe_fk_mm;
+    const bool improved = score < best;
+    if (improved) best = score;
 
-    // Checkpoints and logs (rank 0): last every epoch, best when the validation MPJPE improves.
+    // Checkpoints and logs (rank 0): last every epoch, best when the selected validation MPJPE improves.
     if (lead) {
-      json meta{{"config", config_yaml(c)}, {"best_val_mpjpe_mm", best}, {"history", json::array()}};
+      json meta{{"config", config_yaml(c)},
+                {"best_val_mpjpe_mm", best},
+                {"select_best", c.select_best},
+                {"history", json::array()}};
       for (const auto& r : summary.history) meta["history"].push_back(record_json(r));
       CheckpointMeta cm{meta.dump(), step, epoch + 1};
       if (improved) save_checkpoint(summary.best, model.module(), nullptr, cm);

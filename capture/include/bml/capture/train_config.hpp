@@ -45,6 +45,7 @@ struct TrainConfig {
   int warmup_steps = 50;
   double grad_clip = 1.0;
   uint64_t seed = 20261212;
+  std::string select_best = "pose";
 
   // Loss.
   double w_motion = 0.5;
@@ -103,6 +104,11 @@ struct TrainConfig {
     v.field("warmup_steps", warmup_steps, cfg::doc("linear warm-up steps").range(0, 1000000));
     v.field("grad_clip", grad_clip, cfg::doc("gradient norm clip (0 = off)").range(0, 1e6));
     v.field("seed", seed, cfg::doc("initialisation, sampling and shuffling seed"));
+    v.field("select_best", select_best,
+            cfg::doc("best.pt is the epoch with the lowest validation MPJPE of: pose (the joints of the "
+                     "predicted rotations through FK, what evaluation scores by default) or joints (the "
+                     "regressed joints)")
+                .one_of({"pose", "joints"}));
     v.field("w_motion", w_motion, cfg::doc("weight of L_M").range(0, 1e6));
     v.field("w_theta", w_theta, cfg::doc("weight of L_theta").range(0, 1e6));
     v.field("w_fk", w_fk, cfg::doc("weight of L_FK").range(0, 1e6));
