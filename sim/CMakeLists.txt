@@ -5,6 +5,7 @@ bml_add_module(dataset DIR ${CMAKE_CURRENT_SOURCE_DIR}/dataset
   SOURCES
     dataset/src/point_cloud.cpp
     dataset/src/pcd_io.cpp
+    dataset/src/lzf.cpp
     dataset/src/pcd_header.cpp
     dataset/src/kitti_io.cpp
     dataset/src/exr_io.cpp

@@ -1,7 +1,6 @@
 #include "bml/dataset/pcd_io.hpp"
 
 #include <pcl/PCLPointCloud2.h>
-#include <pcl/io/lzf.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <unistd.h>
@@ -12,6 +11,7 @@
 #include "bml/core/error.hpp"
 #include "bml/core/files.hpp"
 #include "bml/core/hash.hpp"
+#include "lzf.hpp"
 #include "pcd_header.hpp"
 
 namespace bml::dataset {
@@ -148,10 +148,10 @@ void encode_binary_compressed(const PointCloud& cloud, std::vector<uint8_t>& raw
   const size_t head = out.size();
   const size_t capacity = raw_size + raw_size / 16 + 64;
   out.resize(head + 8 + capacity);
-  const unsigned int packed = pcl::lzfCompress(raw.data(), static_cast<unsigned int>(raw_size), out.data() + head + 8,
-                                               static_cast<unsigned int>(capacity));
+  const size_t packed =
+      lzf_compress(raw.data(), raw_size, reinterpret_cast<uint8_t*>(out.data() + head + 8), capacity);
   if (packed == 0) throw RuntimeError("PCD: LZF compression failed");
-  const uint32_t sizes[2] = {packed, static_cast<uint32_t>(raw_size)};
+  const uint32_t sizes[2] = {static_cast<uint32_t>(packed), static_cast<uint32_t>(raw_size)};
   std::memcpy(out.data() + head, sizes, sizeof sizes);
   out.resize(head + 8 + packed);
 }

@@ -5,8 +5,12 @@
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "bml/core/error.hpp"
 #include "bml/core/files.hpp"
@@ -92,12 +96,23 @@ pcl::PCLPointCloud2 as_pcl(const bml::dataset::PointCloud& c) {
   return out;
 }
 
-// Our encoder writes what PCL's writeBinaryCompressed writes, byte for byte, less the zeros PCL
-// pads its file with up to a whole page; the returned record is the file's size and checksum.
-TEST(PcdIo, BinaryCompressedIsWhatPclWrites) {
+// The compressed size a binary_compressed PCD file holds (the uint32 after the header).
+uint32_t packed_size(const std::string& file) {
+  const std::string data = "DATA binary_compressed\n";
+  const size_t at = file.find(data);
+  uint32_t packed = 0;
+  if (at != std::string::npos && file.size() >= at + data.size() + 4) std::memcpy(&packed, file.data() + at + data.size(), 4);
+  return packed;
+}
+
+// Our files against PCL's writeBinaryCompressed: the same header byte for byte, point data that
+// PCL's reader decodes to exactly what PCL's writer stored, and LZF about as compact as PCL's
+// (our encoder skips ahead in incompressible runs); the returned record is the file's size and
+// checksum.
+TEST(PcdIo, BinaryCompressedIsWhatPclReadsAsItsOwn) {
   const auto dir = bml::test::scratch_dir();
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-  for (const size_t n : {size_t{1}, size_t{20}, size_t{1000}, size_t{70000}}) {
+  for (const size_t n : {size_t{1}, size_t{2}, size_t{20}, size_t{1000}, size_t{70000}}) {
     auto c = sample_cloud(n);
     // Some incompressible values beside the regular ones.
     for (size_t i = 0; i < n; i += 3) c.intensity[i] = static_cast<float>((i * 2654435761u) % 1000003) * 1e-3f;
@@ -106,9 +121,15 @@ TEST(PcdIo, BinaryCompressedIsWhatPclWrites) {
     const bml::FileRecord record = bml::dataset::write_pcd(ours, c);
     ASSERT_EQ(pcl::PCDWriter().writeBinaryCompressed(theirs.string(), as_pcl(c)), 0);
     const std::string a = bml::read_file(ours), b = bml::read_file(theirs);
-    ASSERT_GE(b.size(), a.size()) << n;
-    EXPECT_EQ(b.substr(0, a.size()), a) << n << " points";
-    EXPECT_EQ(b.find_first_not_of('\0', a.size()), std::string::npos) << n << " points";
+    const size_t head = a.find("DATA binary_compressed\n");
+    ASSERT_NE(head, std::string::npos);
+    EXPECT_EQ(a.substr(0, head), b.substr(0, head)) << n << " points";
+    pcl::PCLPointCloud2 ra, rb;
+    ASSERT_EQ(pcl::PCDReader().read(ours.string(), ra), 0) << n;
+    ASSERT_EQ(pcl::PCDReader().read(theirs.string(), rb), 0) << n;
+    EXPECT_EQ(ra.data, as_pcl(c).data) << n << " points";
+    EXPECT_EQ(ra.data, rb.data) << n << " points";
+    EXPECT_LE(packed_size(a), 1.1 * packed_size(b) + 64) << n << " points";
     EXPECT_EQ(record.bytes, a.size());
     EXPECT_EQ(record.sha256, bml::sha256_file(ours));
   }
@@ -116,6 +137,54 @@ TEST(PcdIo, BinaryCompressedIsWhatPclWrites) {
   bml::dataset::write_pcd(dir / "ours_0.pcd", bml::dataset::PointCloud{});
   ASSERT_EQ(pcl::PCDWriter().writeASCII((dir / "pcl_0.pcd").string(), as_pcl(bml::dataset::PointCloud{})), 0);
   EXPECT_EQ(bml::read_file(dir / "ours_0.pcd"), bml::read_file(dir / "pcl_0.pcd"));
+}
+
+// Inputs at the edges of the LZF encoder, each decoded by PCL: random bits (nothing to match),
+// one value throughout (back-references overlapping what they copy, up to 264 bytes), columns
+// repeating exactly at the 8192-byte reach and just beyond it, and a run of random values
+// followed by a copy of itself (matches after the search has sped up).
+TEST(PcdIo, BinaryCompressedRoundTripsHardInputs) {
+  const auto dir = bml::test::scratch_dir();
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  uint64_t state = 0x9E3779B97F4A7C15ULL;
+  const auto next = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return state;
+  };
+  const auto random_float = [&] { return static_cast<float>(static_cast<int64_t>(next() >> 40) - (int64_t{1} << 23)) * 1e-3f; };
+  std::vector<std::pair<std::string, bml::dataset::PointCloud>> cases;
+  for (const size_t n : {size_t{3}, size_t{5000}}) {
+    bml::dataset::PointCloud r = sample_cloud(n);
+    for (size_t i = 0; i < n; ++i) {
+      r.x[i] = random_float(), r.y[i] = random_float(), r.z[i] = random_float(), r.t[i] = random_float();
+      r.instance[i] = static_cast<int32_t>(next());
+      r.ring[i] = static_cast<uint16_t>(next());
+    }
+    cases.emplace_back("random_" + std::to_string(n), r);
+  }
+  bml::dataset::PointCloud flat = sample_cloud(9000);
+  for (auto* f : {&flat.x, &flat.y, &flat.z, &flat.intensity, &flat.t}) std::fill(f->begin(), f->end(), 1.0f);
+  std::fill(flat.ring.begin(), flat.ring.end(), 7), std::fill(flat.label.begin(), flat.label.end(), 1);
+  std::fill(flat.part.begin(), flat.part.end(), 3), std::fill(flat.instance.begin(), flat.instance.end(), 0);
+  cases.emplace_back("flat", flat);
+  for (const size_t period : {size_t{2048}, size_t{2049}}) {
+    bml::dataset::PointCloud p = sample_cloud(3 * period + 17);
+    for (size_t i = 0; i < p.size(); ++i) p.x[i] = p.y[i] = p.z[i] = static_cast<float>((i % period) * 2654435761u % 65521);
+    cases.emplace_back("period_" + std::to_string(period), p);
+  }
+  bml::dataset::PointCloud twice = sample_cloud(4000);
+  for (size_t i = 0; i < 1000; ++i) twice.x[i] = twice.x[i + 1000] = random_float();
+  cases.emplace_back("twice", twice);
+  for (const auto& [name, c] : cases) {
+    const auto file = dir / (name + ".pcd");
+    bml::dataset::write_pcd(file, c);
+    pcl::PCLPointCloud2 r;
+    ASSERT_EQ(pcl::PCDReader().read(file.string(), r), 0) << name;
+    EXPECT_EQ(r.data, as_pcl(c).data) << name;
+  }
+  // A single value compresses to a small fraction, random bits grow by at most 1/32.
+  EXPECT_LT(bml::read_file(dir / "flat.pcd").size(), 9000u * 29 / 20);
+  EXPECT_LE(packed_size(bml::read_file(dir / "random_5000.pcd")), 5000u * 29 + 5000u * 29 / 32 + 1);
 }
 
 TEST(PcdIo, EmptyFrameIsWrittenAndRead) {
