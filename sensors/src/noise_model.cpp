@@ -30,13 +30,13 @@ float unit_float(uint32_t w) {
   return static_cast<float>(w) * 0x1.0p-32f + 0x1.0p-33f;
 }
 
-// A standard normal pair from two 32-bit draws (Box-Muller) in single precision: per-ray angular
-// and range offsets need no more.
-void normal_pair(uint32_t a, uint32_t b, float& n1, float& n2) {
-  const float radius = std::sqrt(-2.0f * std::log(unit_float(a)));
-  const float angle = 2.0f * static_cast<float>(M_PI) * (static_cast<float>(b) * 0x1.0p-32f);
-  n1 = radius * std::cos(angle);
-  n2 = radius * std::sin(angle);
+// Box-Muller in single precision from two 32-bit draws (per-ray angular and range offsets need
+// no more): the radius of draw a, the angle of draw b.
+float box_muller_radius(uint32_t a) {
+  return std::sqrt(-2.0f * std::log(unit_float(a)));
+}
+float box_muller_angle(uint32_t b) {
+  return 2.0f * static_cast<float>(M_PI) * (static_cast<float>(b) * 0x1.0p-32f);
 }
 
 // The draws of ray `ray`, echo `ret` (returns share the jitter draws of their ray).
@@ -135,10 +135,8 @@ Eigen::Vector3f NoiseModel::jitter(const Eigen::Vector3f& dir, const NoiseDraws&
   const auto sigma = static_cast<float>(config_.jitter_sigma_deg * kDeg);
   static_assert(kJitterA == 0 && kJitterB == 1);
   const auto words = draws.jitter.block_at(block_of_return(ray, 0));
-  float a, b;
-  normal_pair(words[kJitterA], words[kJitterB], a, b);
-  a *= sigma;
-  b *= sigma;
+  const float radius = box_muller_radius(words[kJitterA]), angle = box_muller_angle(words[kJitterB]);
+  const float a = radius * std::cos(angle) * sigma, b = radius * std::sin(angle) * sigma;
   // Two axes perpendicular to the ray: dir x Z, or dir x X near the poles, normalised.
   const bool steep = std::abs(dir.z()) >= 0.9f;
   const Eigen::Vector3f side = steep ? Eigen::Vector3f(0.0f, dir.z(), -dir.y()) : Eigen::Vector3f(dir.y(), -dir.x(), 0.0f);
@@ -245,9 +243,8 @@ NoisyReturn NoiseModel::apply(const Echo& echo, int beam, const NoiseDraws& draw
   if (config_.bias) out.range_m += bias_[beam];
   if (config_.range_noise) {
     const double sigma = range_sigma(echo.range_m, out.snr);
-    float n1, n2;
-    normal_pair(w[kRangeA], w[kRangeB], n1, n2);
-    out.range_m += sigma * n1;
+    const float n = box_muller_radius(w[kRangeA]) * std::cos(box_muller_angle(w[kRangeB]));
+    out.range_m += sigma * n;
   }
   // Detection from SNR and incidence, then random dropout.
   if (config_.detection) {
