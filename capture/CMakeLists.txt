@@ -18,6 +18,7 @@ bml_add_module(capture
     src/point_sampling.cpp
     src/window_dataset.cpp
     src/window_cache.cpp
+    src/window_augment.cpp
     src/train_config.cpp
   PUBLIC_DEPS
     bml::core

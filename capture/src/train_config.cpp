@@ -11,6 +11,11 @@ void validate(const TrainConfig& c) {
     if (l > 0 && s[l] >= s[l - 1])
       throw InputError("train.level_strides: strides must decrease from the coarsest level to the finest");
   if (s.empty() || s.back() != 1) throw InputError("train.level_strides: the finest level must have stride 1");
+  if (c.freeze_encoder && c.encoder.empty())
+    throw InputError("train.freeze_encoder: needs train.encoder, the pre-trained checkpoint to keep fixed");
+  if (c.augment_yaw && c.freeze_encoder)
+    throw InputError(
+        "train.augment_yaw: a fixed encoder (train.freeze_encoder) sees each window's points once; turn one off");
   if (s.front() >= c.window)
     throw InputError("train.level_strides: stride " + std::to_string(s.front()) + " is not below the window of " +
                      std::to_string(c.window) + " frames");

@@ -297,15 +297,34 @@ WindowCache::WindowCache(const WindowDataset& dataset, const CacheOptions& optio
   stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::vector<std::vector<size_t>> WindowCache::epoch_batches(uint64_t epoch, size_t batch_size,
-                                                            bool drop_last) const {
+namespace {
+
+// The windows with at least min_visible of their frames holding points, in cache order.
+std::vector<size_t> visible_windows(const std::vector<Window>& windows, double min_visible) {
+  std::vector<size_t> kept;
+  for (size_t i = 0; i < windows.size(); ++i)
+    if (min_visible <= 0 || visible_fraction(windows[i]) >= min_visible) kept.push_back(i);
+  return kept;
+}
+
+}  // namespace
+
+size_t WindowCache::count_visible(double min_visible) const {
+  return visible_windows(windows_, min_visible).size();
+}
+
+std::vector<std::vector<size_t>> WindowCache::epoch_batches(uint64_t epoch, size_t batch_size, bool drop_last,
+                                                            double min_visible) const {
   if (batch_size == 0) throw std::invalid_argument("epoch_batches: batch_size must be positive");
-  const std::vector<size_t> order = epoch_order(windows_.size(), seed_, epoch);
+  const std::vector<size_t> kept = visible_windows(windows_, min_visible);
+  const std::vector<size_t> order = epoch_order(kept.size(), seed_, epoch);
   std::vector<std::vector<size_t>> out;
   for (size_t i = 0; i < order.size(); i += batch_size) {
     const size_t end = std::min(order.size(), i + batch_size);
     if (drop_last && end - i < batch_size) break;
-    out.emplace_back(order.begin() + static_cast<long>(i), order.begin() + static_cast<long>(end));
+    std::vector<size_t> chunk;
+    for (size_t k = i; k < end; ++k) chunk.push_back(kept[order[k]]);
+    out.push_back(std::move(chunk));
   }
   return out;
 }

@@ -122,6 +122,12 @@ std::vector<int> window_starts(int sequence_frames, int frames, int stride, bool
   return starts;
 }
 
+double visible_fraction(const Window& window) {
+  if (window.valid.empty()) return 0.0;
+  const auto n = std::count_if(window.valid.begin(), window.valid.end(), [](uint8_t v) { return v != 0; });
+  return static_cast<double>(n) / static_cast<double>(window.valid.size());
+}
+
 std::vector<size_t> epoch_order(size_t count, uint64_t seed, uint64_t epoch) {
   std::vector<size_t> order(count);
   for (size_t i = 0; i < count; ++i) order[i] = i;

@@ -9,6 +9,7 @@ bml_add_test(point_sampling_test.cpp LIBS bml::capture LABELS unit)
 bml_add_test(window_dataset_test.cpp LIBS bml::capture bml::bodies bml::dataset TBB::tbb LABELS unit)
 # Reads a small dataset made by the generator (tests may link modules above capture).
 bml_add_test(window_cache_test.cpp LIBS bml::capture bml::sim LABELS unit)
+bml_add_test(window_augment_test.cpp LIBS bml::capture bml::bodies bml::sim LABELS unit)
 bml_add_test(point_ops_test.cpp LIBS bml::capture_torch LABELS unit)
 bml_add_test(pointnet2_test.cpp LIBS bml::capture_torch LABELS unit)
 bml_add_test(tmt_test.cpp LIBS bml::capture_torch LABELS unit)

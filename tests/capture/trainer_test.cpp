@@ -255,6 +255,14 @@ TEST(Trainer, PretrainedEncoderLoadsIntoTraining) {
   const auto trained = m->encoder()->named_parameters();
   for (const auto& item : pre->named_parameters())
     ASSERT_TRUE(torch::equal(item.value(), trained[item.key()])) << item.key();
+  // Fixed means its batch-norm statistics too.
+  const auto trained_buffers = m->encoder()->named_buffers();
+  for (const auto& item : pre->named_buffers())
+    ASSERT_TRUE(torch::equal(item.value(), trained_buffers[item.key()])) << item.key();
+  // A fixed encoder without pre-trained weights is a config error.
+  capture::TrainConfig unfixed = small_config();
+  unfixed.freeze_encoder = true;
+  EXPECT_THROW(train(unfixed, run_in(scratch / "unfixed")), InputError);
 }
 
 TEST(Trainer, BadDatasetIsAnInputError) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -221,6 +222,39 @@ TEST(WindowCache, BatchesAreContiguousStacks) {
   std::vector<size_t> flat;
   for (const auto& bi : batches) flat.insert(flat.end(), bi.begin(), bi.end());
   EXPECT_EQ(flat, d.epoch_order(3));
+}
+
+TEST(WindowCache, EpochBatchesLeaveOutWindowsWithFewFramesWithPoints) {
+  const WindowDataset d(dataset_dir(), options());
+  const WindowCache cache(d);
+  // The frame drops leave the windows with different fractions of frames with points.
+  double lowest = 1, highest = 0;
+  for (const Window& w : cache.windows()) {
+    const double f = visible_fraction(w);
+    const auto n = std::count(w.valid.begin(), w.valid.end(), uint8_t{1});
+    EXPECT_DOUBLE_EQ(f, static_cast<double>(n) / 16.0);
+    lowest = std::min(lowest, f);
+    highest = std::max(highest, f);
+  }
+  ASSERT_LT(lowest, highest);
+  std::set<size_t> want;
+  for (size_t i = 0; i < cache.size(); ++i)
+    if (visible_fraction(cache.windows()[i]) >= highest) want.insert(i);
+  EXPECT_EQ(cache.count_visible(highest), want.size());
+  EXPECT_EQ(cache.count_visible(0), cache.size());
+  // Every kept window exactly once per epoch, none of the others; the order is seeded by the epoch.
+  const auto batches = cache.epoch_batches(5, 2, false, highest);
+  std::multiset<size_t> seen;
+  for (const auto& b : batches) seen.insert(b.begin(), b.end());
+  EXPECT_EQ(std::set<size_t>(seen.begin(), seen.end()), want);
+  EXPECT_EQ(seen.size(), want.size());
+  EXPECT_EQ(batches, cache.epoch_batches(5, 2, false, highest));
+  EXPECT_EQ(cache.epoch_batches(5, 4, false, 0), cache.epoch_batches(5, 4));
+  // A window without frames with points is never kept (its targets would sit at the sensor).
+  Window empty = cache.windows()[0];
+  std::fill(empty.valid.begin(), empty.valid.end(), uint8_t{0});
+  EXPECT_EQ(visible_fraction(empty), 0.0);
+  EXPECT_EQ(visible_fraction(Window{}), 0.0);
 }
 
 }  // namespace

@@ -57,16 +57,30 @@ RecurrentCaptureImpl::RecurrentCaptureImpl(RecurrentCaptureConfig config) : conf
 }
 
 BmlicapOutput RecurrentCaptureImpl::forward(const torch::Tensor& points) {
+  return forward_features(encode(points));
+}
+
+torch::Tensor RecurrentCaptureImpl::encode(const torch::Tensor& points) {
   const auto& c = config_;
   if (points.dim() != 4 || points.size(1) != c.frames || points.size(3) != 3) {
     throw InputError("RecurrentCapture: points must be (B, " + std::to_string(c.frames) + ", N, 3)");
   }
   const int64_t b = points.size(0), t = points.size(1), n = points.size(2);
   const auto flat = points.reshape({b * t, n, 3});
-  // Per-frame features, then the sequence through the GRU and a linear joint head.
-  torch::Tensor features = c.encoder == FrameEncoder::kPointNet2 ? pointnet2_->forward(flat)
-                                                                 : std::get<0>(pointnet_->forward(flat).max(1));
-  features = features.view({b, t, -1});
+  const torch::Tensor features = c.encoder == FrameEncoder::kPointNet2
+                                     ? pointnet2_->forward(flat)
+                                     : std::get<0>(pointnet_->forward(flat).max(1));
+  return features.view({b, t, -1});
+}
+
+BmlicapOutput RecurrentCaptureImpl::forward_features(const torch::Tensor& features) {
+  const auto& c = config_;
+  if (features.dim() != 3 || features.size(1) != c.frames || features.size(2) != c.feature_dim()) {
+    throw InputError("RecurrentCapture: features must be (B, " + std::to_string(c.frames) + ", " +
+                     std::to_string(c.feature_dim()) + ")");
+  }
+  const int64_t b = features.size(0), t = features.size(1);
+  // The sequence through the GRU and a linear joint head, then the IK.
   const auto sequence = std::get<0>(gru_->forward(features));
   BmlicapOutput out;
   out.frame_features = features;

@@ -93,13 +93,16 @@ BmlicapModelImpl::BmlicapModelImpl(BmlicapConfig config)
 }
 
 BmlicapOutput BmlicapModelImpl::forward(const torch::Tensor& points) {
+  return forward_features(encode(points));
+}
+
+torch::Tensor BmlicapModelImpl::encode(const torch::Tensor& points) {
   const auto& c = config_;
   if (points.dim() != 4 || points.size(1) != c.schedule.frames || points.size(3) != 3) {
     throw InputError("BmlicapModel: points must be (B, " + std::to_string(c.schedule.frames) + ", N, 3)");
   }
   const int64_t b = points.size(0), t = points.size(1), n = points.size(2);
-  auto features = encoder_->forward(points.reshape({b * t, n, 3})).view({b, t, -1});
-  return forward_features(features);
+  return encoder_->forward(points.reshape({b * t, n, 3})).view({b, t, -1});
 }
 
 BmlicapOutput BmlicapModelImpl::forward_features(const torch::Tensor& features) {

@@ -10,7 +10,8 @@ CaptureNet::CaptureNet(const capture::TrainConfig& c) {
     BmlicapModel m(model_config(c));
     module_ = m.ptr();
     encoder_ = m->encoder();
-    forward_ = [m](const torch::Tensor& points) mutable { return m->forward(points); };
+    encode_ = [m](const torch::Tensor& points) mutable { return m->encode(points); };
+    features_ = [m](const torch::Tensor& features) mutable { return m->forward_features(features); };
     return;
   }
   RecurrentCaptureConfig r = c.architecture == "lidarcap" ? RecurrentCaptureConfig::lidarcap(c.model)
@@ -22,7 +23,8 @@ CaptureNet::CaptureNet(const capture::TrainConfig& c) {
   RecurrentCapture m(r);
   module_ = m.ptr();
   encoder_ = m->encoder();
-  forward_ = [m](const torch::Tensor& points) mutable { return m->forward(points); };
+  encode_ = [m](const torch::Tensor& points) mutable { return m->encode(points); };
+  features_ = [m](const torch::Tensor& features) mutable { return m->forward_features(features); };
   levels_ = false;
 }
 

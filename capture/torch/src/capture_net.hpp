@@ -15,7 +15,10 @@ namespace bml::capture_torch {
 class CaptureNet {
  public:
   explicit CaptureNet(const capture::TrainConfig& config);
-  BmlicapOutput forward(const torch::Tensor& points) const { return forward_(points); }
+  BmlicapOutput forward(const torch::Tensor& points) const { return forward_features(encode(points)); }
+  // The per-frame encoder features (B, T, F) of points (B, T, N, 3), and the rest of the network.
+  torch::Tensor encode(const torch::Tensor& points) const { return encode_(points); }
+  BmlicapOutput forward_features(const torch::Tensor& features) const { return features_(features); }
   torch::nn::Module& module() const { return *module_; }
   // The PointNet++ encoder, or an empty holder when the architecture has none.
   PointNet2Encoder encoder() const { return encoder_; }
@@ -24,7 +27,8 @@ class CaptureNet {
 
  private:
   std::shared_ptr<torch::nn::Module> module_;
-  std::function<BmlicapOutput(const torch::Tensor&)> forward_;
+  std::function<torch::Tensor(const torch::Tensor&)> encode_;
+  std::function<BmlicapOutput(const torch::Tensor&)> features_;
   PointNet2Encoder encoder_{nullptr};
   bool levels_ = true;
 };

@@ -8,6 +8,7 @@
 #include <bml/bodies/body_model.hpp>
 #include <bml/bodies/frames.hpp>
 #include <bml/bodies_torch/torch_body.hpp>
+#include <bml/capture/window_augment.hpp>
 #include <bml/capture/window_cache.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
@@ -37,9 +38,49 @@ struct Validation {
   double frames = 0;
 };
 
+// The window indices as a LibTorch index tensor.
+torch::Tensor index_tensor(const std::vector<size_t>& idx) {
+  std::vector<int64_t> v(idx.begin(), idx.end());
+  return torch::tensor(v, torch::kLong);
+}
+
+// The fixed encoder's features (W, T, F) of every window of the cache (eval mode, no gradient).
+torch::Tensor encoded_windows(const CaptureNet& model, const capture::WindowCache& cache, int batch) {
+  torch::NoGradGuard no_grad;
+  model.encoder()->eval();
+  std::vector<torch::Tensor> parts;
+  for (size_t b0 = 0; b0 < cache.size(); b0 += static_cast<size_t>(batch)) {
+    std::vector<size_t> idx;
+    for (size_t i = b0; i < std::min(cache.size(), b0 + static_cast<size_t>(batch)); ++i) idx.push_back(i);
+    parts.push_back(model.encode(tensors(cache.batch(idx)).points));
+  }
+  return torch::cat(parts, 0);
+}
+
+// The network's output for the windows idx of a batch: from their cached features when the
+// encoder is fixed, else from their points.
+BmlicapOutput run_model(const CaptureNet& model, const BatchTensors& t, const torch::Tensor& features,
+                        const std::vector<size_t>& idx) {
+  if (!features.defined()) return model.forward(t.points);
+  return model.forward_features(features.index_select(0, index_tensor(idx)));
+}
+
+// The windows idx, each turned about the sensor by its yaw of this epoch.
+capture::Batch turned_batch(const capture::WindowCache& cache, const std::vector<size_t>& idx,
+                            const capture::LevelBuilder& levels, uint64_t seed, int epoch) {
+  std::vector<capture::Window> turned(idx.size());
+  std::vector<size_t> order(idx.size());
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const double yaw = capture::augment_yaw(seed, static_cast<uint64_t>(epoch), idx[k]);
+    turned[k] = capture::turned_about_sensor(cache.windows()[idx[k]], yaw, levels);
+    order[k] = k;
+  }
+  return capture::assemble_batch(turned, order);
+}
+
 // Validation metrics over every real (not padded) frame of the cache.
 Validation validate(const CaptureNet& model, const bodies::TorchBody& body, const capture::WindowCache& cache,
-                    int batch, const torch::Tensor& mean_pose) {
+                    int batch, const torch::Tensor& mean_pose, const torch::Tensor& features) {
   torch::NoGradGuard no_grad;
   model.module().eval();
   Validation v;
@@ -48,7 +89,7 @@ Validation validate(const CaptureNet& model, const bodies::TorchBody& body, cons
     std::vector<size_t> idx;
     for (size_t i = b0; i < std::min(cache.size(), b0 + static_cast<size_t>(batch)); ++i) idx.push_back(i);
     const BatchTensors t = tensors(cache.batch(idx));
-    const BmlicapOutput out = model.forward(t.points);
+    const BmlicapOutput out = run_model(model, t, features, idx);
     const int64_t bt = t.rotmats.size(0) * t.rotmats.size(1);
     const auto zero = torch::zeros({bt, body.num_betas()});
     const auto fk_pred = body.joints(out.rotmats.reshape({bt, 24, 3, 3}), zero);
@@ -160,8 +201,14 @@ void load_encoder(const CaptureNet& model, const capture::TrainConfig& c) {
   if (encoder.is_empty())
     throw InputError("train.encoder: the " + c.architecture + " architecture has no PointNet++ encoder to load");
   load_checkpoint(c.encoder.resolved, *encoder, nullptr, true);
-  if (c.freeze_encoder)
-    for (auto& p : encoder->parameters()) p.set_requires_grad(false);
+}
+
+// A fixed encoder: no gradient, and never run in training mode (its batch-norm statistics stay).
+bool fix_encoder(const CaptureNet& model, const capture::TrainConfig& c) {
+  if (!c.freeze_encoder) return false;
+  auto encoder = model.encoder();
+  for (auto& p : encoder->parameters()) p.set_requires_grad(false);
+  return true;
 }
 
 }  // namespace
@@ -185,13 +232,20 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   if (!lead) co.dir.clear();
   const capture::WindowCache train_cache(train_set, co), val_cache(val_set, co);
   const torch::Tensor mean = mean_pose(train_cache);
-  spdlog::info("train: {} training and {} validation windows loaded in {:.1f} s", train_cache.size(),
-               val_cache.size(), seconds_since(t_load));
+  const capture::LevelBuilder levels(train_set.options().levels);
+  const size_t usable = train_cache.count_visible(c.min_visible);
+  if (usable == 0)
+    throw InputError(run.data.string() + ": no training window has " + fmt::format("{:g}", 100 * c.min_visible) +
+                     " % of its frames with human points (train.min_visible)");
+  spdlog::info("train: {} training windows ({} left out with under {:g} % of frames with points) and {} "
+               "validation windows loaded in {:.1f} s",
+               usable, train_cache.size() - usable, 100 * c.min_visible, val_cache.size(), seconds_since(t_load));
 
   // Model, loss, optimiser; rank 0's initial weights everywhere.
   torch::manual_seed(c.seed);
   const CaptureNet model(c);
   load_encoder(model, c);
+  const bool fixed = fix_encoder(model, c);
   const auto body_model = bodies::open_body();
   auto body = std::make_shared<const bodies::TorchBody>(*body_model);
   const BmlicapLoss loss_fn(body, loss_options(c));
@@ -208,7 +262,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
 
   TrainSummary summary;
   summary.parameters = parameter_count(model.module());
-  summary.train_windows = train_cache.size();
+  summary.train_windows = usable;
   summary.val_windows = val_cache.size();
   summary.last = run.out / "last.pt";
   summary.best = run.out / "best.pt";
@@ -226,8 +280,18 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     spdlog::info("train: resumed from {} after epoch {}", summary.last.string(), start_epoch);
   }
 
+  // A fixed encoder sees each window's points once: its features are computed here, not per step.
+  torch::Tensor train_features, val_features;
+  if (fixed) {
+    const auto t_enc = std::chrono::steady_clock::now();
+    train_features = encoded_windows(model, train_cache, c.batch);
+    if (val_cache.size()) val_features = encoded_windows(model, val_cache, c.batch);
+    spdlog::info("train: fixed encoder; features of {} windows computed in {:.1f} s",
+                 train_cache.size() + val_cache.size(), seconds_since(t_enc));
+  }
+
   // Batches per epoch, equal on every rank.
-  const size_t per_epoch = train_cache.epoch_batches(0, static_cast<size_t>(c.batch)).size();
+  const size_t per_epoch = train_cache.epoch_batches(0, static_cast<size_t>(c.batch), false, c.min_visible).size();
   const size_t mine = per_epoch / static_cast<size_t>(run.world_size);
   if (mine == 0) throw InputError("train: fewer batches than processes; lower batch or world size");
   const int64_t total_steps = static_cast<int64_t>(mine) * c.epochs;
@@ -238,7 +302,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     // Dropout and every other LibTorch draw of this epoch.
     torch::manual_seed(c.seed * 1000003ULL + static_cast<uint64_t>(epoch));
     const auto batches =
-        train_cache.epoch_batches(static_cast<uint64_t>(epoch), static_cast<size_t>(c.batch));
+        train_cache.epoch_batches(static_cast<uint64_t>(epoch), static_cast<size_t>(c.batch), false, c.min_visible);
     std::unique_ptr<Progress> progress;
     if (lead && !run.quiet)
       progress =
@@ -247,11 +311,13 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     rec.epoch = epoch + 1;
     for (size_t k = 0; k < mine; ++k) {
       check_memory(run.out.string() + ": training epoch " + std::to_string(epoch + 1));
-      const BatchTensors t = tensors(train_cache.batch(
-          batches[k * static_cast<size_t>(run.world_size) + static_cast<size_t>(run.rank)]));
+      const std::vector<size_t>& idx =
+          batches[k * static_cast<size_t>(run.world_size) + static_cast<size_t>(run.rank)];
+      const BatchTensors t = tensors(c.augment_yaw ? turned_batch(train_cache, idx, levels, c.seed, epoch)
+                                                   : train_cache.batch(idx));
       const double lr = learning_rate(c, step, total_steps);
       set_lr(opt, lr);
-      const BmlicapOutput out = model.forward(t.points);
+      const BmlicapOutput out = run_model(model, t, train_features, idx);
       LossTargets target;
       target.levels = t.levels;
       target.rotmats = t.rotmats;
@@ -289,7 +355,8 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     }
     if (progress) progress->finish();
     rec.step = step;
-    const Validation v = validate(model, *body, val_cache.size() ? val_cache : train_cache, c.batch, mean);
+    const Validation v = val_cache.size() ? validate(model, *body, val_cache, c.batch, mean, val_features)
+                                          : validate(model, *body, train_cache, c.batch, mean, train_features);
     rec.val_mpjpe_mm = v.mpjpe_mm;
     rec.val_mpjpe_fk_mm = v.mpjpe_fk_mm;
     rec.val_pa_mpjpe_mm = v.pa_mpjpe_mm;

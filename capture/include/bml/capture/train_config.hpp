@@ -34,6 +34,8 @@ struct TrainConfig {
   std::string sampling = "random";
   std::string centering = "points";
   std::string drop_fill = "repeat";
+  double min_visible = 0.5;
+  bool augment_yaw = false;
   int infer_stride = 8;
 
   // Optimisation.
@@ -86,7 +88,9 @@ struct TrainConfig {
     v.field("mma", mma, cfg::doc("Multi-level Motion Aggregator (false: joints from the finest level)"));
     v.field("encoder", encoder,
             cfg::doc("pre-trained PointNet++ checkpoint (bmlicap pretrain); empty = none").existing());
-    v.field("freeze_encoder", freeze_encoder, cfg::doc("keep the pre-trained encoder fixed"));
+    v.field("freeze_encoder", freeze_encoder,
+            cfg::doc("keep the pre-trained encoder fixed (weights and batch-norm statistics); its features are "
+                     "computed once per window, so a step runs only the temporal model and the IK"));
     v.field("window", window, cfg::doc("frames per window T (16 or 32 in the paper)").range(8, 256));
     v.field("stride", stride, cfg::doc("frames between training window starts").range(1, 1024));
     v.field("points", points, cfg::doc("points per frame N").range(16, 8192));
@@ -95,6 +99,13 @@ struct TrainConfig {
             cfg::doc("window centring: points (estimated) or gt_pelvis (leaks ground truth)")
                 .one_of({"points", "gt_pelvis"}));
     v.field("drop_fill", drop_fill, cfg::doc("dropped-frame placeholder").one_of({"zeros", "repeat"}));
+    v.field("min_visible", min_visible,
+            cfg::doc("training windows need at least this fraction of frames with human points (a window "
+                     "without points has no centre for its targets); validation and inference keep every window")
+                .range(0, 1));
+    v.field("augment_yaw", augment_yaw,
+            cfg::doc("turn each training window's scene about the sensor's vertical axis by a random yaw per "
+                     "epoch (points, joints, root and targets; exact for a spinning LiDAR)"));
     v.field("infer_stride", infer_stride, cfg::doc("frames between inference window starts").range(1, 1024));
     v.field("epochs", epochs, cfg::doc("training epochs").range(1, 100000));
     v.field("batch", batch, cfg::doc("windows per batch (per process)").range(1, 4096));

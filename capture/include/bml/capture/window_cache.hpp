@@ -69,10 +69,13 @@ class WindowCache {
   const CacheStats& stats() const { return stats_; }
 
   Batch batch(const std::vector<size_t>& indices) const { return assemble_batch(windows_, indices); }
-  // The window indices of each batch of an epoch: epoch_order(size(), seed, epoch) in chunks of
+  // The window indices of each batch of an epoch: the windows whose visible_fraction is at least
+  // min_visible (0: all), shuffled by epoch_order(their count, seed, epoch), in chunks of
   // batch_size; a last, smaller chunk is kept unless drop_last.
-  std::vector<std::vector<size_t>> epoch_batches(uint64_t epoch, size_t batch_size,
-                                                 bool drop_last = false) const;
+  std::vector<std::vector<size_t>> epoch_batches(uint64_t epoch, size_t batch_size, bool drop_last = false,
+                                                 double min_visible = 0.0) const;
+  // How many windows epoch_batches keeps for min_visible.
+  size_t count_visible(double min_visible) const;
 
  private:
   std::vector<Window> windows_;

@@ -76,6 +76,9 @@ struct Window {
   std::vector<Trajectory> targets;  // per level, coarse first: (M_l, 24 * 9), centred sensor frame
 };
 
+// Fraction of the window's frames that hold human points (valid); 0 for a window without frames.
+double visible_fraction(const Window& window);
+
 // A window of the dataset: which sequence (position in sequences()) and which first frame.
 struct WindowRef {
   int sequence = 0;

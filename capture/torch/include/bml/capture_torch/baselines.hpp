@@ -39,6 +39,9 @@ class RecurrentCaptureImpl : public torch::nn::Module {
   explicit RecurrentCaptureImpl(RecurrentCaptureConfig config);
   // points (B, T, N, 3) -> joints (B, T, 24, 3), 6D and matrices (levels empty).
   BmlicapOutput forward(const torch::Tensor& points);
+  // The per-frame features (B, T, F) of points (B, T, N, 3), and the rest of the network from them.
+  torch::Tensor encode(const torch::Tensor& points);
+  BmlicapOutput forward_features(const torch::Tensor& features);
   const RecurrentCaptureConfig& config() const { return config_; }
   // The PointNet++ encoder (empty holder for the PointNet architecture).
   PointNet2Encoder encoder() const { return pointnet2_; }

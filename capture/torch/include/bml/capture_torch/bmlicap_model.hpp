@@ -63,6 +63,8 @@ class BmlicapModelImpl : public torch::nn::Module {
   explicit BmlicapModelImpl(BmlicapConfig config = {});
   // points (B, T, N, 3).
   BmlicapOutput forward(const torch::Tensor& points);
+  // The PointNet++ features (B, T, F) of points (B, T, N, 3).
+  torch::Tensor encode(const torch::Tensor& points);
   // From cached PointNet++ features (B, T, F), skipping the encoder.
   BmlicapOutput forward_features(const torch::Tensor& features);
 
