@@ -1,5 +1,7 @@
 # The tiny BMLiCap model on configs/train/dataset.yaml (2 cores, CPU):
-# `bmlicap train --config configs/train/tiny.yaml --data data/train_tiny --out out/train_tiny`
+# `bmlicap train --config configs/train/tiny.yaml --data data/train_tiny --out out/train_tiny`,
+# after `bmlicap pretrain` with `--set encoder=...` (docs/training.md); the whole benchmark with
+# its held-out scores is `scripts/bench-training.sh OUT`.
 model: tiny
 window: 16
 stride: 4

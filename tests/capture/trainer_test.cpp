@@ -129,6 +129,35 @@ TEST(Trainer, ResumeEndsWithTheParametersOfAnUninterruptedRun) {
   expect_same_weights(whole / "last.pt", split / "last.pt");
 }
 
+// Turned windows: the training sees other inputs than without the turn, the same ones in every
+// run, and a resumed run ends where an uninterrupted one does.
+TEST(Trainer, YawAugmentationIsSeededAndResumable) {
+  const fs::path scratch = test::scratch_dir();
+  capture::TrainConfig c = small_config();
+  c.augment_yaw = true;
+  const TrainSummary a = train(c, run_in(scratch / "a"));
+  const TrainSummary b = train(c, run_in(scratch / "b"));
+  ASSERT_EQ(a.history.size(), 2u);
+  EXPECT_EQ(a.history[0].loss, b.history[0].loss);
+  EXPECT_EQ(a.history[1].loss, b.history[1].loss);
+  expect_same_weights(scratch / "a" / "last.pt", scratch / "b" / "last.pt");
+  const TrainSummary plain = train(small_config(), run_in(scratch / "plain"));
+  EXPECT_NE(a.history[0].loss, plain.history[0].loss);
+  TrainRun first = run_in(scratch / "split");
+  first.max_epochs = 1;
+  train(c, first);
+  TrainRun rest = run_in(scratch / "split");
+  rest.resume = true;
+  train(c, rest);
+  expect_same_weights(scratch / "a" / "last.pt", scratch / "split" / "last.pt");
+  // A fixed encoder computes its features once: no turned windows with it.
+  capture::TrainConfig both = c;
+  both.freeze_encoder = true;
+  both.encoder.resolved = scratch / "a" / "best.pt";
+  both.encoder.text = both.encoder.resolved.string();
+  EXPECT_THROW(train(both, run_in(scratch / "both")), InputError);
+}
+
 // `bmlicap train` as a child process: SIGKILL once the first epoch's checkpoint is written,
 // then --resume; it ends with the parameters of an uninterrupted run.
 TEST(Trainer, KilledTrainingResumesToTheSameParameters) {

@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "bml/bodies/body_model.hpp"
-#include "bml/bodies/frames.hpp"
 #include "bml/sim/generator.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
+#include "bml/testsupport/window_checks.hpp"
 
 namespace bml::capture {
 namespace {
@@ -70,23 +70,9 @@ TEST(WindowAugment, TurnedRootReproducesTheTurnedSkeleton) {
   const WindowDataset d(dataset_dir(), options());
   const LevelBuilder levels(options().levels);
   const auto body = bodies::open_body();
-  for (size_t wi = 0; wi < d.size(); ++wi) {
-    const Window r = turned_about_sensor(d.load(wi), -2.3 + 1.9 * static_cast<double>(wi), levels);
-    Eigen::VectorXd beta = Eigen::VectorXd::Zero(body->num_betas());
-    for (int b = 0; b < beta.size() && b < static_cast<int>(r.betas.size()); ++b) beta[b] = r.betas[b];
-    const bodies::Skinner skinner = body->skinner(beta);
-    for (int t = 0; t < r.frames; ++t) {
-      bodies::Pose pose;
-      for (int k = 0; k < 72; ++k) pose[k] = r.poses[static_cast<size_t>(t) * 72 + k];
-      const bodies::Joints j = skinner.pose(pose, Eigen::Vector3d::Zero()).joints;
-      const float* g = &r.joints[static_cast<size_t>(t) * 72];
-      for (int k = 1; k < 24; ++k) {
-        const Eigen::Vector3d fk = bodies::body_to_world_rotation() * (j.row(k) - j.row(0)).transpose();
-        const Eigen::Vector3d gt(g[3 * k] - g[0], g[3 * k + 1] - g[1], g[3 * k + 2] - g[2]);
-        ASSERT_LT((fk - gt).norm(), 1e-4) << "window " << wi << " frame " << t << " joint " << k;
-      }
-    }
-  }
+  for (size_t wi = 0; wi < d.size(); ++wi)
+    test::expect_poses_reproduce_joints(turned_about_sensor(d.load(wi), -2.3 + 1.9 * static_cast<double>(wi), levels),
+                                        *body, "window " + std::to_string(wi));
 }
 
 TEST(WindowAugment, TargetsAreRebuiltFromTheTurnedJoints) {

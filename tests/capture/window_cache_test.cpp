@@ -9,12 +9,12 @@
 #include <set>
 
 #include "bml/bodies/body_model.hpp"
-#include "bml/bodies/frames.hpp"
 #include "bml/core/error.hpp"
 #include "bml/core/npy.hpp"
 #include "bml/sim/generator.hpp"
 #include "bml/testsupport/generated_dataset.hpp"
 #include "bml/testsupport/shared_data.hpp"
+#include "bml/testsupport/window_checks.hpp"
 
 namespace bml::capture {
 namespace {
@@ -43,23 +43,8 @@ TEST(WindowCache, AlignedPosesReproduceSensorFrameJoints) {
     return o;
   }());
   const auto body = bodies::open_body();
-  for (size_t wi = 0; wi < d.size(); ++wi) {
-    const Window w = d.load(wi);
-    Eigen::VectorXd beta = Eigen::VectorXd::Zero(body->num_betas());
-    for (int b = 0; b < beta.size() && b < static_cast<int>(w.betas.size()); ++b) beta[b] = w.betas[b];
-    const bodies::Skinner skinner = body->skinner(beta);
-    for (int t = 0; t < w.frames; ++t) {
-      bodies::Pose pose;
-      for (int k = 0; k < 72; ++k) pose[k] = w.poses[static_cast<size_t>(t) * 72 + k];
-      const bodies::Joints j = skinner.pose(pose, Eigen::Vector3d::Zero()).joints;
-      const float* g = &w.joints[static_cast<size_t>(t) * 72];
-      for (int k = 1; k < 24; ++k) {
-        const Eigen::Vector3d fk = bodies::body_to_world_rotation() * (j.row(k) - j.row(0)).transpose();
-        const Eigen::Vector3d gt(g[3 * k] - g[0], g[3 * k + 1] - g[1], g[3 * k + 2] - g[2]);
-        ASSERT_LT((fk - gt).norm(), 1e-4) << "window " << wi << " frame " << t << " joint " << k;
-      }
-    }
-  }
+  for (size_t wi = 0; wi < d.size(); ++wi)
+    test::expect_poses_reproduce_joints(d.load(wi), *body, "window " + std::to_string(wi));
 }
 
 WindowOptions options() {
