@@ -2,7 +2,8 @@
 # The [N] training benchmark: generates configs/train/dataset.yaml, trains the tiny BMLiCap
 # (configs/train/tiny.yaml) and scores it on the held-out sequences of the set's val split and
 # on a second, freshly seeded set that no training step saw. Prints each stage's wall time and
-# the scores beside the mean-pose baseline. PRETRAIN=0 skips the encoder's pre-training.
+# the scores beside the mean-pose baseline. PRETRAIN=0 skips the encoder's pre-training (and then
+# trains the encoder too: tiny.yaml keeps a pre-trained one fixed).
 # Usage: scripts/bench-training.sh OUT [train arguments, e.g. --set epochs=10]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,10 +19,10 @@ elapsed() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.1f", b - a }'; }
 t0=$(stamp)
 "$bml" generate --config "$root/configs/train/dataset.yaml" --out "$out/data" --workers 2 --resume
 "$bml" generate --config "$root/configs/train/dataset.yaml" --out "$out/test" --workers 2 --resume \
-  --set dataset.seed=9001 --set dataset.sequences=16
+  --set dataset.seed=9001 --set dataset.sequences=16 --set dataset.frames=64
 t1=$(stamp)
 # The encoder pre-trained on the set's single frames first, unless PRETRAIN=0.
-encoder=()
+encoder=(--set freeze_encoder=false)
 if [ "${PRETRAIN:-1}" != "0" ]; then
   "$bml" pretrain --config "$root/configs/train/tiny.yaml" --data "$out/data" --out "$out/encoder"
   encoder=(--set "encoder=$out/encoder/encoder.pt")

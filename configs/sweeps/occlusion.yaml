@@ -32,7 +32,8 @@ generate:
   output:
     frame_pcd: false
 
-# configs/train/tiny.yaml, with the pre-trained encoder of the pretrain stage.
+# The tiny model trained end to end for 10 epochs from the pre-trained encoder of the pretrain stage
+# (configs/train/tiny.yaml instead keeps that encoder fixed for 40 epochs).
 train:
   model: tiny
   window: 16

@@ -1,11 +1,11 @@
-# A training set for the tiny model: 64 sequences x 64 frames (4096 frames, 10 Hz) of procedural
+# A training set for the tiny model: 192 sequences x 24 frames (4608 frames, 10 Hz) of procedural
 # subjects 4-12 m from an OS1-64 x 1024, random occluders kept off the subject's path (so
 # occlusion stays low), rolling shutter and the full noise model. Human crops only.
 # `bmlicap generate --config configs/train/dataset.yaml --out data/train_tiny --workers 2`
 dataset:
   seed: 7001
-  sequences: 64
-  frames: 64
+  sequences: 192
+  frames: 24
   slices: 32
   val_fraction: 0.15
 

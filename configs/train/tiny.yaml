@@ -1,14 +1,18 @@
-# The tiny BMLiCap model on configs/train/dataset.yaml (2 cores, CPU):
-# `bmlicap train --config configs/train/tiny.yaml --data data/train_tiny --out out/train_tiny`,
-# after `bmlicap pretrain` with `--set encoder=...` (docs/training.md); the whole benchmark with
-# its held-out scores is `scripts/bench-training.sh OUT`.
+# The tiny BMLiCap model on configs/train/dataset.yaml (2 cores, CPU): pre-train the encoder, then
+# train the rest with that encoder fixed (its features computed once per window, so 40 epochs cost
+# about what 10 end-to-end ones did):
+# `bmlicap pretrain --config configs/train/tiny.yaml --data data/train_tiny --out out/encoder`
+# `bmlicap train --config configs/train/tiny.yaml --data data/train_tiny --out out/train_tiny --set encoder=out/encoder/encoder.pt`
+# (`--set freeze_encoder=false` trains the encoder too, with or without one). The whole benchmark
+# with its held-out scores is `scripts/bench-training.sh OUT`.
 model: tiny
 window: 16
 stride: 4
 points: 256
 sampling: random
 centering: points
-epochs: 10
+freeze_encoder: true
+epochs: 40
 batch: 8
 lr: 5.0e-4
 schedule: cosine

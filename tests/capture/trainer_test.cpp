@@ -11,6 +11,8 @@
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -261,6 +263,7 @@ TEST(Trainer, PretrainedEncoderLoadsIntoTraining) {
   capture::TrainConfig c = small_config();
   c.pretrain_epochs = 2;
   c.pretrain_batch = 8;
+  c.pretrain_schedule = "cosine";
   PretrainRun p;
   p.data = dataset_dir();
   p.out = scratch / "pretrain";
@@ -271,6 +274,25 @@ TEST(Trainer, PretrainedEncoderLoadsIntoTraining) {
   EXPECT_LE(s.val_part_accuracy, 1.0);
   EXPECT_TRUE(std::isfinite(s.val_joint_mm));
   EXPECT_NE(read_file(p.out / "pretrain_metrics.jsonl").find("val_part_accuracy"), std::string::npos);
+  // The learning rate decays by the cosine over both epochs (its last step's rate logged per epoch);
+  // a constant schedule keeps it.
+  const auto logged_lr = [](const fs::path& metrics) {
+    std::vector<double> lr;
+    std::istringstream lines(read_file(metrics));
+    for (std::string line; std::getline(lines, line);) lr.push_back(nlohmann::json::parse(line).at("lr"));
+    return lr;
+  };
+  const std::vector<double> cosine = logged_lr(p.out / "pretrain_metrics.jsonl");
+  ASSERT_EQ(cosine.size(), 2u);
+  EXPECT_NEAR(cosine[0], 0.5 * c.pretrain_lr, 0.1 * c.pretrain_lr);
+  EXPECT_LT(cosine[1], 0.05 * c.pretrain_lr);
+  capture::TrainConfig flat = c;
+  flat.pretrain_epochs = 1;
+  flat.pretrain_schedule = "constant";
+  PretrainRun pf = p;
+  pf.out = scratch / "pretrain_constant";
+  pretrain(flat, pf);
+  EXPECT_EQ(logged_lr(pf.out / "pretrain_metrics.jsonl"), std::vector<double>{c.pretrain_lr});
   // The training config's encoder: the trained model starts from those weights.
   c.encoder.text = s.encoder.string();
   c.encoder.resolved = s.encoder;

@@ -111,10 +111,12 @@ PretrainSummary pretrain(const capture::TrainConfig& c, const PretrainRun& run) 
     if (!run.quiet)
       progress = std::make_unique<Progress>(fmt::format("pretrain epoch {}/{}", epoch + 1, c.pretrain_epochs),
                                             static_cast<uint64_t>(steps), "batches");
-    double mean_loss = 0;
+    double mean_loss = 0, lr = c.pretrain_lr;
     for (int64_t s = 0; s < steps; ++s) {
       check_memory(run.out.string() + ": pre-training epoch " + std::to_string(epoch + 1));
       const torch::Tensor idx = order.slice(0, s * batch, std::min(n, (s + 1) * batch));
+      lr = scheduled_lr(c.pretrain_lr, c.pretrain_schedule, 0, epoch * steps + s, c.pretrain_epochs * steps);
+      set_lr(opt, lr);
       const PretrainOutput out = net->forward(tr.points.index_select(0, idx));
       const torch::Tensor seg =
           ce(out.part_logits.reshape({-1, 24}), tr.parts.index_select(0, idx).reshape({-1}));
@@ -148,6 +150,7 @@ PretrainSummary pretrain(const capture::TrainConfig& c, const PretrainRun& run) 
     summary.val_joint_mm = 1000 * joint_err / static_cast<double>(va.points.size(0));
     log_lines += json{{"epoch", epoch + 1},
                       {"loss", mean_loss},
+                      {"lr", lr},
                       {"val_part_accuracy", summary.val_part_accuracy},
                       {"val_joint_mm", summary.val_joint_mm}}
                      .dump() +

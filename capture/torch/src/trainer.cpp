@@ -129,17 +129,7 @@ torch::Tensor mean_pose(const capture::WindowCache& cache) {
 }
 
 double learning_rate(const capture::TrainConfig& c, int64_t step, int64_t total) {
-  double f = 1.0;
-  if (c.warmup_steps > 0 && step < c.warmup_steps) f = static_cast<double>(step + 1) / c.warmup_steps;
-  if (c.schedule == "cosine" && total > 0) {
-    const double p = std::clamp(static_cast<double>(step) / static_cast<double>(total), 0.0, 1.0);
-    f *= 0.5 * (1.0 + std::cos(M_PI * p));
-  }
-  return c.lr * f;
-}
-
-void set_lr(torch::optim::AdamW& opt, double lr) {
-  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+  return scheduled_lr(c.lr, c.schedule, c.warmup_steps, step, total);
 }
 
 json record_json(const EpochRecord& r) {

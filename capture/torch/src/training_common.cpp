@@ -5,6 +5,7 @@
 #endif
 
 #include <algorithm>
+#include <cmath>
 #include <bml/bodies_torch/torch_body.hpp>
 #include <bml/core/error.hpp>
 
@@ -14,6 +15,20 @@ namespace bml::capture_torch {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double scheduled_lr(double base, const std::string& schedule, int warmup, int64_t step, int64_t total) {
+  double f = 1.0;
+  if (warmup > 0 && step < warmup) f = static_cast<double>(step + 1) / warmup;
+  if (schedule == "cosine" && total > 0) {
+    const double p = std::clamp(static_cast<double>(step) / static_cast<double>(total), 0.0, 1.0);
+    f *= 0.5 * (1.0 + std::cos(M_PI * p));
+  }
+  return base * f;
+}
+
+void set_lr(torch::optim::AdamW& opt, double lr) {
+  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
 }
 
 void clamp_centroids(PointNet2Options& options, int64_t points) {

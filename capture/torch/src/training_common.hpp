@@ -5,6 +5,7 @@
 #include <bml/capture/train_config.hpp>
 #include <bml/capture/window_cache.hpp>
 #include <chrono>
+#include <string>
 #include <vector>
 
 #include "bml/capture_torch/bmlicap_model.hpp"
@@ -13,6 +14,11 @@
 namespace bml::capture_torch {
 
 double seconds_since(std::chrono::steady_clock::time_point t0);
+// The learning rate of step (0-based) of total: base, after a linear warm-up of warmup steps, times
+// the cosine decay to 0 over the total when schedule is "cosine" ("constant": no decay).
+double scheduled_lr(double base, const std::string& schedule, int warmup, int64_t step, int64_t total);
+// Every parameter group's learning rate.
+void set_lr(torch::optim::AdamW& opt, double lr);
 // Caps every set-abstraction stage's centroids at the points it gets.
 void clamp_centroids(PointNet2Options& options, int64_t points);
 BmlicapConfig model_config(const capture::TrainConfig& c);

@@ -62,6 +62,7 @@ struct TrainConfig {
   int pretrain_epochs = 10;
   int pretrain_batch = 32;
   double pretrain_lr = 1e-3;
+  std::string pretrain_schedule = "constant";
 
   template <class V>
   void visit(V& v) {
@@ -133,6 +134,8 @@ struct TrainConfig {
     v.field("pretrain_epochs", pretrain_epochs, cfg::doc("encoder pre-training epochs").range(1, 100000));
     v.field("pretrain_batch", pretrain_batch, cfg::doc("frames per pre-training batch").range(1, 4096));
     v.field("pretrain_lr", pretrain_lr, cfg::doc("pre-training learning rate").range(1e-8, 1));
+    v.field("pretrain_schedule", pretrain_schedule,
+            cfg::doc("pre-training learning-rate schedule over all its steps").one_of({"cosine", "constant"}));
   }
 };
 
