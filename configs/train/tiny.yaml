@@ -1,6 +1,6 @@
 # The tiny BMLiCap model on configs/train/dataset.yaml (2 cores, CPU): pre-train the encoder, then
-# train the rest with that encoder fixed (its features computed once per window, so 40 epochs cost
-# about what 10 end-to-end ones did):
+# train the rest with that encoder fixed (its features computed once per window, so 36 epochs cost
+# less than 10 end-to-end ones did):
 # `bmlicap pretrain --config configs/train/tiny.yaml --data data/train_tiny --out out/encoder`
 # `bmlicap train --config configs/train/tiny.yaml --data data/train_tiny --out out/train_tiny --set encoder=out/encoder/encoder.pt`
 # (`--set freeze_encoder=false` trains the encoder too, with or without one). The whole benchmark
@@ -12,8 +12,9 @@ points: 256
 sampling: random
 centering: points
 freeze_encoder: true
-epochs: 40
+epochs: 36
 batch: 8
 lr: 5.0e-4
 schedule: cosine
 warmup_steps: 50
+pretrain_epochs: 14
