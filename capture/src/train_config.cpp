@@ -16,6 +16,8 @@ void validate(const TrainConfig& c) {
   if (c.augment_yaw && c.freeze_encoder)
     throw InputError(
         "train.augment_yaw: a fixed encoder (train.freeze_encoder) sees each window's points once; turn one off");
+  if (c.augment_yaw && c.canonical_azimuth)
+    throw InputError("train.augment_yaw: canonical_azimuth turns every window to the same azimuth; turn one off");
   if (s.front() >= c.window)
     throw InputError("train.level_strides: stride " + std::to_string(s.front()) + " is not below the window of " +
                      std::to_string(c.window) + " frames");
@@ -69,6 +71,7 @@ WindowOptions window_options(const TrainConfig& c, int stride) {
   o.levels.strides = c.level_strides;
   o.levels.fit = level_fit(c);
   o.seed = c.seed;
+  o.canonical_azimuth = c.canonical_azimuth;
   return o;
 }
 

@@ -135,6 +135,7 @@ std::vector<Window> from_archive(const fs::path& path, const std::string& key, c
     x.start = static_cast<int>(starts[i]);
     x.frames = o.frames;
     x.points_per_frame = o.sampling.points;
+    x.canonical_azimuth = o.canonical_azimuth;
     x.points = slice(points, i, tt * nn * 3);
     x.valid = narrow(slice(valid, i, tt), uint8_t{});
     x.dropped = narrow(slice(dropped, i, tt), uint8_t{});
@@ -187,6 +188,8 @@ std::string cache_key_text(const WindowDataset& dataset) {
     << static_cast<int>(o.levels.fit) << "\n"
     << "tad " << tad.frame_samples_only << " " << tad.samples_per_frame << " " << exact(tad.ridge) << " "
     << tad.clamp_negative_arms << " " << exact(tad.zero_tangent) << " " << exact(tad.det_tolerance) << "\n";
+  // Written only when on, so the keys of earlier caches stay valid.
+  if (o.canonical_azimuth) s << "canonical_azimuth 1\n";
   return s.str();
 }
 

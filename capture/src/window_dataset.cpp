@@ -122,6 +122,28 @@ std::vector<int> window_starts(int sequence_frames, int frames, int stride, bool
   return starts;
 }
 
+double view_yaw(const float* offset) {
+  if (offset[0] == 0.0f && offset[1] == 0.0f) return 0.0;
+  return std::atan2(static_cast<double>(offset[1]), static_cast<double>(offset[0]));
+}
+
+Eigen::Matrix3d view_root_turn(double yaw) {
+  const Eigen::Matrix3d r_wb = bodies::body_to_world_rotation();
+  return r_wb.transpose() * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r_wb;
+}
+
+void uncentre_frame(const Window& window, int t, const float* joints, float* sensor_joints,
+                    Eigen::Matrix3d& root) {
+  const float* offset = &window.offset.at(static_cast<size_t>(t) * 3);
+  const double yaw = window.canonical_azimuth ? view_yaw(offset) : 0.0;
+  const Eigen::Matrix3d rz = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int j = 0; j < kJoints; ++j) {
+    const Eigen::Vector3d p = rz * Eigen::Vector3d(joints[3 * j], joints[3 * j + 1], joints[3 * j + 2]);
+    for (int c = 0; c < 3; ++c) sensor_joints[3 * j + c] = static_cast<float>(p[c] + double{offset[c]});
+  }
+  if (window.canonical_azimuth) root = view_root_turn(yaw) * root;
+}
+
 double visible_fraction(const Window& window) {
   if (window.valid.empty()) return 0.0;
   const auto n = std::count_if(window.valid.begin(), window.valid.end(), [](uint8_t v) { return v != 0; });
@@ -277,6 +299,7 @@ std::vector<Window> WindowDataset::load_windows(int sequence, const std::vector<
     win.start = start;
     win.frames = t_count;
     win.points_per_frame = n;
+    win.canonical_azimuth = options_.canonical_azimuth;
     const size_t tn = static_cast<size_t>(t_count);
     win.valid.assign(tn, 0);
     win.dropped.assign(tn, 0);
@@ -319,6 +342,13 @@ std::vector<Window> WindowDataset::load_windows(int sequence, const std::vector<
         offset(t, c) = win.offset[static_cast<size_t>(t) * 3 + c];
       }
 
+    // Per frame, the turn into the canonical azimuth (identity without canonical_azimuth).
+    std::vector<Eigen::Matrix3d> turn(tn, Eigen::Matrix3d::Identity());
+    if (options_.canonical_azimuth)
+      for (size_t t = 0; t < tn; ++t)
+        turn[t] =
+            Eigen::AngleAxisd(-view_yaw(&win.offset[t * 3]), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+
     // Points, placeholders filled per drop_fill.
     win.points.assign(tn * static_cast<size_t>(n) * 3, 0.0f);
     for (int t = 0; t < t_count; ++t) {
@@ -335,8 +365,11 @@ std::vector<Window> WindowDataset::load_windows(int sequence, const std::vector<
       }
       const Points& p = sampled[static_cast<size_t>(src)].points;
       float* dst = win.points.data() + static_cast<size_t>(t) * static_cast<size_t>(n) * 3;
-      for (int i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) dst[i * 3 + c] = static_cast<float>(double{p(i, c)} - offset(t, c));
+      const Eigen::Matrix3d& r = turn[static_cast<size_t>(t)];
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d q = r * (p.row(i).cast<double>() - offset.row(t)).transpose();
+        for (int c = 0; c < 3; ++c) dst[i * 3 + c] = static_cast<float>(q[c]);
+      }
     }
 
     // Ground truth and targets, joints in the centred sensor frame.
@@ -347,8 +380,15 @@ std::vector<Window> WindowDataset::load_windows(int sequence, const std::vector<
     win.occlusion.resize(tn);
     for (int t = 0; t < t_count; ++t) {
       const size_t f = static_cast<size_t>(win.frame_index[t]);
+      const Eigen::Matrix3d& turned = turn[static_cast<size_t>(t)];
+      for (int j = 0; j < kJoints; ++j) {
+        const size_t at = f * kJoints * 3 + static_cast<size_t>(j) * 3;
+        const Eigen::Vector3d q =
+            turned * (Eigen::Vector3d(motion.joints[at], motion.joints[at + 1], motion.joints[at + 2]) -
+                      offset.row(t).transpose());
+        for (int c = 0; c < 3; ++c) joints(t, 3 * j + c) = q[c];
+      }
       for (int k = 0; k < 3 * kJoints; ++k) {
-        joints(t, k) = motion.joints[f * kJoints * 3 + static_cast<size_t>(k)] - offset(t, k % 3);
         win.joints[static_cast<size_t>(t) * kJoints * 3 + static_cast<size_t>(k)] =
             static_cast<float>(joints(t, k));
         win.poses[static_cast<size_t>(t) * kJoints * 3 + static_cast<size_t>(k)] =
@@ -360,7 +400,7 @@ std::vector<Window> WindowDataset::load_windows(int sequence, const std::vector<
       const double angle = aa.norm();
       const Eigen::Matrix3d r =
           angle > 0 ? Eigen::AngleAxisd(angle, aa / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
-      const Eigen::AngleAxisd aligned(bodies::root_to_sensor_aligned(motion.sensor_from_body, r));
+      const Eigen::AngleAxisd aligned(bodies::root_to_sensor_aligned(turned * motion.sensor_from_body, r));
       for (int c = 0; c < 3; ++c) root[c] = static_cast<float>(aligned.angle() * aligned.axis()[c]);
       for (int c = 0; c < 3; ++c)
         win.trans[static_cast<size_t>(t) * 3 + c] =

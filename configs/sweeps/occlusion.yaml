@@ -33,7 +33,8 @@ generate:
     frame_pcd: false
 
 # The tiny model trained end to end for 10 epochs from the pre-trained encoder of the pretrain stage
-# (configs/train/tiny.yaml instead keeps that encoder fixed for 40 epochs).
+# (configs/train/tiny.yaml instead keeps that encoder fixed for 36 epochs, every frame turned to one
+# azimuth and L_FK the distance).
 train:
   model: tiny
   window: 16

@@ -195,6 +195,26 @@ TEST(BmlicapModel, LossTermsFollowTheirDefinitions) {
   targets.betas = torch::zeros({b, 4});
   EXPECT_NEAR(BmlicapLoss(body(), gt_betas)(target, rot, targets).fk.item<double>(), terms.fk.item<double>(),
               1e-6);
+
+  // L_FK squared or Euclidean: one joint 0.5 m (0.3, 0.4, 0) off the FK of exact rotations.
+  LossTargets moved{target,
+                    gt_rot,
+                    {},
+                    body()
+                        ->joints(gt_rot.reshape({b * t, 24, 3, 3}), torch::zeros({b * t, 0}))
+                        .view({b, t, 24, 3})
+                        .clone()};
+  moved.fk_joints[1][2][7].add_(torch::tensor({0.3f, 0.4f, 0.0f}));
+  EXPECT_NEAR(rotmat_loss(target, gt_rot, moved).fk.item<double>(), 0.25 / per_window_frames, 1e-6);
+  LossOptions euclidean;
+  euclidean.fk_norm = FkNorm::kEuclidean;
+  const BmlicapLoss distance_loss(body(), euclidean);
+  EXPECT_NEAR(distance_loss(target, gt_rot, moved).fk.item<double>(), 0.5 / per_window_frames, 1e-5);
+  // Its gradient at zero distance is finite.
+  auto exact = gt_rot.clone().requires_grad_(true);
+  LossTargets same{target, gt_rot, {}, {}};
+  distance_loss(target, exact, same).fk.backward();
+  EXPECT_TRUE(torch::isfinite(exact.grad()).all().item<bool>());
 }
 
 TEST(BmlicapModel, SwitchesAndPresets) {

@@ -123,6 +123,47 @@ TEST(Tmt, PresetShapesAndParameterCounts) {
   EXPECT_THROW(TmtOptions::preset("huge"), InputError);
 }
 
+TEST(Tmt, SpanFeaturesAverageEachAnchorsNearestFrames) {
+  // Anchors 0, 4, 8 over 10 frames, and one per frame: frames 2 and 6 are in two spans.
+  const std::vector<std::vector<int>> a = {{0, 4, 8}, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9}};
+  const torch::Tensor w = anchor_span_weights(10, a);
+  ASSERT_EQ(w.sizes(), (std::vector<int64_t>{13, 10}));
+  EXPECT_TRUE(torch::allclose(w.sum(1), torch::ones({13})));
+  const auto row = [&](int64_t r) {
+    return std::vector<float>(w[r].data_ptr<float>(), w[r].data_ptr<float>() + 10);
+  };
+  const float a3 = 1 / 3.f, a5 = 1 / 5.f, a4 = 1 / 4.f;
+  EXPECT_EQ(row(0), (std::vector<float>{a3, a3, a3, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(row(1), (std::vector<float>{0, 0, a5, a5, a5, a5, a5, 0, 0, 0}));
+  EXPECT_EQ(row(2), (std::vector<float>{0, 0, 0, 0, 0, 0, a4, a4, a4, a4}));
+  EXPECT_TRUE(torch::equal(w.narrow(0, 3, 10), torch::eye(10)));
+
+  // The option adds one Linear(in_features, d_model) whose output joins the motion tokens: with it
+  // zeroed and the other weights copied, the plain model's output again.
+  const auto b = builder(16);
+  TmtOptions o = TmtOptions::tiny();
+  o.in_features = 32;
+  o.dropout = 0;
+  torch::manual_seed(5);
+  Tmt plain(o, 16, anchors(b));
+  o.span_features = true;
+  torch::manual_seed(5);
+  Tmt spans(o, 16, anchors(b));
+  EXPECT_EQ(parameter_count(*spans) - parameter_count(*plain), 32 * o.d_model + o.d_model);
+  plain->eval();
+  spans->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor f = torch::randn({2, 16, 32});
+  const auto pp = spans->named_parameters();
+  EXPECT_FALSE(torch::allclose(plain->forward(f).levels[2], spans->forward(f).levels[2]));
+  for (const auto& item : pp)
+    if (item.key().rfind("span_proj", 0) == 0) item.value().zero_();
+  const auto named = plain->named_parameters();
+  for (const auto& item : pp)
+    if (item.key().rfind("span_proj", 0) != 0) item.value().copy_(named[item.key()]);
+  EXPECT_TRUE(torch::allclose(plain->forward(f).levels[2], spans->forward(f).levels[2], 1e-5, 1e-6));
+}
+
 TEST(Tmt, SinusoidalEncodingAndGradients) {
   const auto pe = sinusoidal_encoding(torch::tensor({0.0, 3.0}), 8);
   EXPECT_FLOAT_EQ(pe[0][0].item<float>(), 0.0f);

@@ -7,7 +7,9 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
@@ -79,8 +81,9 @@ void expect_same_weights(const fs::path& a, const fs::path& b) {
 
 // best.pt holds the epoch with the lowest `metric` of the history, and the summary its value.
 void expect_best_is_lowest(const fs::path& out, const TrainSummary& s, double EpochRecord::*metric) {
-  const auto lowest = std::min_element(s.history.begin(), s.history.end(),
-                                       [&](const EpochRecord& a, const EpochRecord& b) { return a.*metric < b.*metric; });
+  const auto lowest =
+      std::min_element(s.history.begin(), s.history.end(),
+                       [&](const EpochRecord& a, const EpochRecord& b) { return a.*metric < b.*metric; });
   EXPECT_EQ(s.best_val_mpjpe_mm, (*lowest).*metric);
   BmlicapModel m(BmlicapConfig::tiny());
   EXPECT_EQ(load_checkpoint(out / "best.pt", *m).epoch, lowest->epoch);
@@ -167,9 +170,11 @@ TEST(Trainer, KilledTrainingResumesToTheSameParameters) {
   if (!fs::exists(exe)) GTEST_SKIP() << "bmlicap not built: " << exe;
   const fs::path scratch = test::scratch_dir();
   const auto start = [&](const fs::path& out, bool resume) {
-    std::vector<std::string> args{exe.string(), "--threads", "1", "--log-level", "warn", "train", "--data",
-                                  dataset_dir().string(), "--out", out.string(), "--epochs", "3", "--set",
-                                  "points=64", "--set", "batch=2", "--set", "stride=8"};
+    std::vector<std::string> args{exe.string(), "--threads",  "1",        "--log-level",
+                                  "warn",       "train",      "--data",   dataset_dir().string(),
+                                  "--out",      out.string(), "--epochs", "3",
+                                  "--set",      "points=64",  "--set",    "batch=2",
+                                  "--set",      "stride=8"};
     if (resume) args.push_back("--resume");
     return test::spawn(args);
   };
@@ -206,6 +211,52 @@ TEST(Trainer, InferWritesSmplConventionPredictions) {
   const double d = std::hypot(j[0], j[1]);
   EXPECT_GT(d, 2.0);
   EXPECT_LT(d, 8.0);
+}
+
+// canonical_azimuth (pre-training, training and inference) with span features: the predictions
+// come back in the sensor frame, at the subject.
+TEST(Trainer, CanonicalAzimuthPredictsInTheSensorFrame) {
+  const fs::path scratch = test::scratch_dir();
+  capture::TrainConfig c = small_config();
+  c.canonical_azimuth = true;
+  c.span_features = true;
+  c.pretrain_epochs = 1;
+  c.pretrain_batch = 8;
+  PretrainRun p;
+  p.data = dataset_dir();
+  p.out = scratch / "pretrain";
+  p.quiet = true;
+  const PretrainSummary ps = pretrain(c, p);
+  EXPECT_TRUE(std::isfinite(ps.val_joint_mm));
+  c.encoder.text = ps.encoder.string();
+  c.encoder.resolved = ps.encoder;
+  c.epochs = 1;
+  const fs::path out = scratch / "run";
+  train(c, run_in(out));
+  InferRun r;
+  r.data = dataset_dir();
+  r.checkpoint = out / "best.pt";
+  r.out = scratch / "pred";
+  r.split = "all";
+  EXPECT_EQ(infer(r).frames, 5 * 24);
+  // The pelvis within a metre of the truth in the sensor frame. Joints left in the turned frame
+  // would lie on the sensor's +X axis, which some subjects walk more than 1.5 m away from.
+  double worst = 0, off_axis = 0;
+  for (int s = 0; s < 5; ++s) {
+    const std::string name = "seq_00000" + std::to_string(s);
+    const auto pred = npy::load_npz(r.out / (name + ".npz")).at("joints").as_double();
+    const auto gt = npy::load_npz(dataset_dir() / name / "motion.npz").at("joints").as_double();
+    for (size_t f = 0; f < 24; ++f) {
+      worst = std::max(worst, std::hypot(pred[f * 72] - gt[f * 72], pred[f * 72 + 1] - gt[f * 72 + 1]));
+      off_axis = std::max(off_axis, std::abs(gt[f * 72 + 1]));
+    }
+  }
+  EXPECT_LT(worst, 1.0);
+  EXPECT_GT(off_axis, 1.5);
+  // Yaw augmentation turns the windows away from the canonical azimuth: not both.
+  c.augment_yaw = true;
+  c.freeze_encoder = false;
+  EXPECT_THROW(train(c, run_in(scratch / "both")), InputError);
 }
 
 TEST(Trainer, BaselinesTrainOnTheSameDataPathAndInfer) {

@@ -46,11 +46,14 @@ TEST(WindowAugment, TurnsPointsJointsAndOffsetsAboutTheSensorAxis) {
   const Window r = turned_about_sensor(w, yaw, levels);
   const Eigen::Matrix3d rz = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   ASSERT_EQ(r.points.size(), w.points.size());
-  for (size_t i = 0; i < w.points.size() / 3; i += 37) EXPECT_LT((at(r.points, i) - rz * at(w.points, i)).norm(), 1e-5);
-  for (size_t i = 0; i < w.joints.size() / 3; i += 11) EXPECT_LT((at(r.joints, i) - rz * at(w.joints, i)).norm(), 1e-5);
+  for (size_t i = 0; i < w.points.size() / 3; i += 37)
+    EXPECT_LT((at(r.points, i) - rz * at(w.points, i)).norm(), 1e-5);
+  for (size_t i = 0; i < w.joints.size() / 3; i += 11)
+    EXPECT_LT((at(r.joints, i) - rz * at(w.joints, i)).norm(), 1e-5);
   for (size_t t = 0; t < 16; ++t) EXPECT_LT((at(r.offset, t) - rz * at(w.offset, t)).norm(), 1e-5);
   // The sensor-frame points (centred + offset) turn about the sensor itself.
-  const Eigen::Vector3d sensor_w = at(w.points, 5) + at(w.offset, 0), sensor_r = at(r.points, 5) + at(r.offset, 0);
+  const Eigen::Vector3d sensor_w = at(w.points, 5) + at(w.offset, 0),
+                        sensor_r = at(r.points, 5) + at(r.offset, 0);
   EXPECT_NEAR(sensor_r.norm(), sensor_w.norm(), 1e-4);
   EXPECT_NEAR(sensor_r.z(), sensor_w.z(), 1e-5);
   EXPECT_GT((sensor_r - sensor_w).norm(), 0.1);
@@ -71,8 +74,19 @@ TEST(WindowAugment, TurnedRootReproducesTheTurnedSkeleton) {
   const LevelBuilder levels(options().levels);
   const auto body = bodies::open_body();
   for (size_t wi = 0; wi < d.size(); ++wi)
-    test::expect_poses_reproduce_joints(turned_about_sensor(d.load(wi), -2.3 + 1.9 * static_cast<double>(wi), levels),
-                                        *body, "window " + std::to_string(wi));
+    test::expect_poses_reproduce_joints(
+        turned_about_sensor(d.load(wi), -2.3 + 1.9 * static_cast<double>(wi), levels), *body,
+        "window " + std::to_string(wi));
+}
+
+// The canonical-azimuth windows of real generated poses: FK of their roots is their turned skeleton.
+TEST(WindowAugment, CanonicalAzimuthRootReproducesTheTurnedSkeleton) {
+  WindowOptions o = options();
+  o.canonical_azimuth = true;
+  const WindowDataset d(dataset_dir(), o);
+  const auto body = bodies::open_body();
+  for (size_t wi = 0; wi < d.size(); ++wi)
+    test::expect_poses_reproduce_joints(d.load(wi), *body, "canonical window " + std::to_string(wi));
 }
 
 TEST(WindowAugment, TargetsAreRebuiltFromTheTurnedJoints) {
@@ -82,7 +96,8 @@ TEST(WindowAugment, TargetsAreRebuiltFromTheTurnedJoints) {
   // No turn: the loader's targets again.
   const Window same = turned_about_sensor(w, 0.0, levels);
   ASSERT_EQ(same.targets.size(), w.targets.size());
-  for (size_t l = 0; l < w.targets.size(); ++l) EXPECT_LT((same.targets[l] - w.targets[l]).cwiseAbs().maxCoeff(), 1e-6);
+  for (size_t l = 0; l < w.targets.size(); ++l)
+    EXPECT_LT((same.targets[l] - w.targets[l]).cwiseAbs().maxCoeff(), 1e-6);
   // A turn: each packed point (anchor and both handles) of each joint turns with the joints.
   const double yaw = 1.3;
   const Window r = turned_about_sensor(w, yaw, levels);
@@ -98,8 +113,10 @@ TEST(WindowAugment, TargetsAreRebuiltFromTheTurnedJoints) {
   EXPECT_LT(worst, 1e-4);
   // Turning back restores the window.
   const Window back = turned_about_sensor(r, -yaw, levels);
-  for (size_t i = 0; i < w.points.size() / 3; i += 13) EXPECT_LT((at(back.points, i) - at(w.points, i)).norm(), 1e-5);
-  for (size_t i = 0; i < w.poses.size(); i += 72) EXPECT_LT((at(back.poses, i / 3) - at(w.poses, i / 3)).norm(), 1e-5);
+  for (size_t i = 0; i < w.points.size() / 3; i += 13)
+    EXPECT_LT((at(back.points, i) - at(w.points, i)).norm(), 1e-5);
+  for (size_t i = 0; i < w.poses.size(); i += 72)
+    EXPECT_LT((at(back.poses, i / 3) - at(w.poses, i / 3)).norm(), 1e-5);
 }
 
 TEST(WindowAugment, YawIsAPureFunctionOfSeedEpochAndWindow) {

@@ -148,6 +148,12 @@ TEST(WindowCache, HitEqualsFreshLoadAndOptionsChangeTheKey) {
   o = options();
   o.seed = 6;
   EXPECT_NE(cache_key(WindowDataset(dataset_dir(), o)), cache_key(d));
+  o = options();
+  o.canonical_azimuth = true;
+  EXPECT_NE(cache_key(WindowDataset(dataset_dir(), o)), cache_key(d));
+  const WindowCache turned(WindowDataset(dataset_dir(), o), co);
+  EXPECT_TRUE(turned.windows().front().canonical_azimuth);
+  EXPECT_TRUE(WindowCache(WindowDataset(dataset_dir(), o), co).windows().front().canonical_azimuth);
 
   // An archive with another key (or a damaged one) is a miss and is rewritten.
   npy::Archive a = npy::load_npz(key_dir / "seq_000001.npz");

@@ -4,7 +4,9 @@
 #include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <bml/bodies/frames.hpp>
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -286,6 +288,63 @@ TEST_F(WindowDatasetTest, TargetsEqualLevelBuilderOnCentredJoints) {
   EXPECT_EQ(w.targets[0].rows(), 4);
   EXPECT_EQ(w.targets[1].rows(), 8);
   EXPECT_EQ(w.targets[2].cols(), 24 * 9);
+}
+
+// canonical_azimuth: each frame turned by -view_yaw(offset) about Z; uncentre_frame undoes it.
+TEST_F(WindowDatasetTest, CanonicalAzimuthTurnsEachFrameOntoX) {
+  WindowOptions o = options16();
+  const Window plain = WindowDataset(dir, o).load(4);
+  o.canonical_azimuth = true;
+  const WindowDataset d(dir, o);
+  const Window w = d.load(4);
+  EXPECT_TRUE(w.canonical_azimuth);
+  EXPECT_FALSE(plain.canonical_azimuth);
+  EXPECT_EQ(w.offset, plain.offset);
+  const auto at = [](const std::vector<float>& v, size_t i) {
+    return Eigen::Vector3d(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+  };
+  double largest_yaw = 0;
+  for (int t = 0; t < 16; ++t) {
+    const double yaw = view_yaw(&w.offset[static_cast<size_t>(t) * 3]);
+    EXPECT_NEAR(yaw, std::atan2(double{w.offset[t * 3 + 1]}, double{w.offset[t * 3]}), 1e-12);
+    largest_yaw = std::max(largest_yaw, std::abs(yaw));
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    // The offset itself would lie on +X.
+    const Eigen::Vector3d c = turn * at(w.offset, static_cast<size_t>(t));
+    EXPECT_NEAR(c.y(), 0.0, 1e-6);
+    EXPECT_GT(c.x(), 0.0);
+    for (size_t i = 0; i < 64; i += 7) {
+      const size_t k = static_cast<size_t>(t) * 64 + i;
+      EXPECT_LT((at(w.points, k) - turn * at(plain.points, k)).norm(), 1e-5);
+    }
+    // Back in the sensor frame: joints and root as the plain window holds them.
+    std::vector<float> sensor(72), plain_sensor(72);
+    Eigen::Matrix3d root = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    const Eigen::Matrix3d plain_root = Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    Eigen::Matrix3d unchanged = plain_root;
+    uncentre_frame(w, t, &w.joints[static_cast<size_t>(t) * 72], sensor.data(), root);
+    uncentre_frame(plain, t, &plain.joints[static_cast<size_t>(t) * 72], plain_sensor.data(), unchanged);
+    EXPECT_TRUE(unchanged.isApprox(plain_root, 1e-12));
+    for (int k = 0; k < 72; ++k) {
+      EXPECT_NEAR(sensor[k], plain_sensor[k], 1e-5) << t << " " << k;
+      EXPECT_NEAR(plain_sensor[k], uncentred(plain, plain.joints, static_cast<size_t>(t) * 72 + k, t), 1e-6);
+    }
+    const Eigen::Vector3d aa(w.poses[t * 72], w.poses[t * 72 + 1], w.poses[t * 72 + 2]),
+        pa(plain.poses[t * 72], plain.poses[t * 72 + 1], plain.poses[t * 72 + 2]);
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
+    const Eigen::Matrix3d pr = Eigen::AngleAxisd(pa.norm(), pa.normalized()).toRotationMatrix();
+    EXPECT_LT((view_root_turn(yaw) * r - pr).norm(), 1e-5) << t;
+    for (int k = 3; k < 72; ++k) EXPECT_EQ(w.poses[t * 72 + k], plain.poses[t * 72 + k]);
+  }
+  EXPECT_GT(largest_yaw, 0.1);
+  // The targets are those of the turned joints.
+  Trajectory j(16, 72);
+  for (int t = 0; t < 16; ++t)
+    for (int k = 0; k < 72; ++k) j(t, k) = w.joints[static_cast<size_t>(t) * 72 + k];
+  const std::vector<Trajectory> expect = LevelBuilder(d.options().levels).targets(j);
+  for (size_t l = 0; l < expect.size(); ++l)
+    EXPECT_LT((w.targets[l] - expect[l]).cwiseAbs().maxCoeff(), 1e-5) << l;
+  EXPECT_EQ(view_yaw(std::vector<float>{0, 0, 1}.data()), 0.0);
 }
 
 TEST_F(WindowDatasetTest, SameBytesWhateverTheThreadCount) {

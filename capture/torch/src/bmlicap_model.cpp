@@ -25,6 +25,7 @@ BmlicapConfig resolved(BmlicapConfig c) {
   c.schedule.handles_as_offsets = c.handles_as_offsets;
   c.tmt.block_mask = c.block_mask;
   c.tmt.mask_same_level_causal = c.mask_same_level_causal;
+  c.tmt.span_features = c.span_features;
   c.tmt.joints = c.joints;
   c.tmt.in_features = c.pointnet.feature_dim();
   c.stgcn.joints = c.joints;

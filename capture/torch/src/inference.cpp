@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <bml/bodies/body_model.hpp>
 #include <bml/bodies/frames.hpp>
 #include <bml/bodies_torch/torch_body.hpp>
@@ -68,7 +69,6 @@ InferSummary infer(const InferRun& run) {
         idx.push_back(i);
       const capture::Batch b = capture::assemble_batch(windows, idx);
       const BmlicapOutput out = model.forward(to_tensor(b.points));
-      const torch::Tensor offset = to_tensor(b.offset);
       for (size_t k = 0; k < idx.size(); ++k) {
         const capture::Window& w = windows[idx[k]];
         for (int t = 0; t < w.frames; ++t) {
@@ -78,8 +78,18 @@ InferSummary infer(const InferRun& run) {
           if (score <= centrality[static_cast<size_t>(f)]) continue;
           centrality[static_cast<size_t>(f)] = score;
           const auto kk = static_cast<int64_t>(k);
-          joints[f] = out.joints[kk][t] + offset[kk][t].unsqueeze(0);
-          rot[f] = out.rotmats[kk][t];
+          // Back in the sensor frame and the sensor-aligned body frame.
+          const torch::Tensor centred = out.joints[kk][t].contiguous();
+          const torch::Tensor r = out.rotmats[kk][t][0].to(torch::kDouble).contiguous();
+          Eigen::Matrix3d root =
+              Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data_ptr<double>());
+          std::array<float, 72> sensor{};
+          capture::uncentre_frame(w, t, centred.data_ptr<float>(), sensor.data(), root);
+          joints[f] = torch::from_blob(sensor.data(), {24, 3}, torch::kFloat).clone();
+          rot[f] = out.rotmats[kk][t].clone();
+          const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rm = root;
+          rot[f][0] =
+              torch::from_blob(const_cast<double*>(rm.data()), {3, 3}, torch::kDouble).to(torch::kFloat);
         }
       }
     }

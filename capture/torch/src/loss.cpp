@@ -64,7 +64,8 @@ torch::Tensor BmlicapLoss::fk(const torch::Tensor& rotmats, const torch::Tensor&
   return body_->joints(rotmats.reshape({b * t, 24, 3, 3}), beta).view({b, t, 24, 3});
 }
 
-void BmlicapLoss::rotation_terms(const torch::Tensor& rotmats, const LossTargets& target, LossTerms& out) const {
+void BmlicapLoss::rotation_terms(const torch::Tensor& rotmats, const LossTargets& target,
+                                 LossTerms& out) const {
   check_rotmats(rotmats, "predicted rotations");
   check_rotmats(target.rotmats, "target rotations");
   if (!rotmats.sizes().equals(target.rotmats.sizes()))
@@ -84,7 +85,9 @@ void BmlicapLoss::rotation_terms(const torch::Tensor& rotmats, const LossTargets
              want.size(2) != 24 || want.size(3) != 3) {
     throw InputError("BmlicapLoss: FK target joints must be (B, T, 24, 3)");
   }
-  out.fk = (fk(rotmats, target.betas) - want).pow(2).sum() / per_frame;
+  const torch::Tensor sq = (fk(rotmats, target.betas) - want).pow(2);
+  // The distance through sqrt(d^2 + eps^2): finite gradients at zero distance.
+  out.fk = (options_.fk_norm == FkNorm::kSquared ? sq.sum() : (sq.sum(-1) + 1e-12).sqrt().sum()) / per_frame;
   out.total = options_.w_motion * out.motion + options_.w_theta * out.theta + options_.w_fk * out.fk;
 }
 
@@ -101,7 +104,8 @@ LossTerms BmlicapLoss::joints(const torch::Tensor& joints, const torch::Tensor& 
   if (joints.dim() != 4 || joints.size(3) != 3 || !joints.sizes().equals(target_joints.sizes()))
     throw InputError("BmlicapLoss: joints and their targets must both be (B, T, K, 3)");
   LossTerms out;
-  out.motion = (joints - target_joints).pow(2).sum() / static_cast<double>(joints.size(0) * joints.size(1) * joints.size(2));
+  out.motion = (joints - target_joints).pow(2).sum() /
+               static_cast<double>(joints.size(0) * joints.size(1) * joints.size(2));
   rotation_terms(rotmats, target, out);
   return out;
 }

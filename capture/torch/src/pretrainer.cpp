@@ -4,7 +4,9 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <Eigen/Geometry>
 #include <bml/capture/point_sampling.hpp>
+#include <bml/capture/window_dataset.hpp>
 #include <bml/core/error.hpp>
 #include <bml/core/files.hpp>
 #include <bml/core/limits.hpp>
@@ -54,13 +56,26 @@ Frames load_frames(const fs::path& dir, const capture::TrainConfig& c, capture::
       Stream s = stream.sub(static_cast<uint64_t>(f));
       const capture::SampledPoints sp = capture::sample_points(p, so, s);
       const Eigen::RowVector3f centre = sp.points.colwise().mean();
+      // The turn of canonical_azimuth, about this frame's own centre.
+      const Eigen::Matrix3f turn =
+          c.canonical_azimuth ? Eigen::AngleAxisf(static_cast<float>(-capture::view_yaw(centre.data())),
+                                                  Eigen::Vector3f::UnitZ())
+                                    .toRotationMatrix()
+                              : Eigen::Matrix3f::Identity();
       for (int i = 0; i < c.points; ++i) {
-        for (int k = 0; k < 3; ++k) out.points.push_back(sp.points(i, k) - centre[k]);
+        const Eigen::Vector3f v = turn * (sp.points.row(i) - centre).transpose();
+        for (int k = 0; k < 3; ++k) out.points.push_back(v[k]);
         const int16_t part = cloud.part.empty() ? -1 : cloud.part[static_cast<size_t>(sp.indices[i])];
         out.parts.push_back(part >= 0 && part < 24 ? part : -1);
       }
-      for (int k = 0; k < 72; ++k)
-        out.joints.push_back(static_cast<float>(joints[static_cast<size_t>(f) * 72 + k]) - centre[k % 3]);
+      for (int j = 0; j < 24; ++j) {
+        const size_t at = static_cast<size_t>(f) * 72 + static_cast<size_t>(j) * 3;
+        const Eigen::Vector3f v =
+            turn * (Eigen::Vector3f(static_cast<float>(joints[at]), static_cast<float>(joints[at + 1]),
+                                    static_cast<float>(joints[at + 2])) -
+                    centre.transpose());
+        for (int k = 0; k < 3; ++k) out.joints.push_back(v[k]);
+      }
       ++out.count;
     }
   }

@@ -1,6 +1,8 @@
 #include "bml/capture_torch/tmt.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <string>
 #include <utility>
@@ -108,6 +110,25 @@ torch::Tensor PreLnEncoderLayerImpl::attention(const torch::Tensor& x, const tor
   return attend(norm1_->forward(x), mask).second;
 }
 
+torch::Tensor anchor_span_weights(int64_t frames, const std::vector<std::vector<int>>& anchor_frames) {
+  int64_t tokens = 0;
+  for (const auto& level : anchor_frames) tokens += static_cast<int64_t>(level.size());
+  auto w = torch::zeros({tokens, frames});
+  auto acc = w.accessor<float, 2>();
+  int64_t row = 0;
+  for (const auto& level : anchor_frames) {
+    // Each frame goes to its nearest anchors of the level.
+    for (int64_t t = 0; t < frames; ++t) {
+      int64_t best = std::numeric_limits<int64_t>::max();
+      for (int a : level) best = std::min(best, std::abs(t - a));
+      for (size_t i = 0; i < level.size(); ++i)
+        if (std::abs(t - level[i]) == best) acc[row + static_cast<int64_t>(i)][t] = 1.0f;
+    }
+    row += static_cast<int64_t>(level.size());
+  }
+  return w / w.sum(1, true).clamp_min(1.0f);
+}
+
 TmtImpl::TmtImpl(TmtOptions options, int64_t frames, std::vector<std::vector<int>> anchor_frames)
     : options_(std::move(options)), frames_(frames) {
   const auto& o = options_;
@@ -136,6 +157,10 @@ TmtImpl::TmtImpl(TmtOptions options, int64_t frames, std::vector<std::vector<int
       sinusoidal_encoding(
           torch::from_blob(times.data(), {static_cast<int64_t>(times.size())}, torch::kDouble), o.d_model));
   point_proj_ = register_module("point_proj", nn::Linear(o.in_features, o.d_model));
+  if (o.span_features) {
+    span_weights_ = register_buffer("span_weights", anchor_span_weights(frames, anchor_frames));
+    span_proj_ = register_module("span_proj", nn::Linear(o.in_features, o.d_model));
+  }
   for (size_t l = 0; l < sizes_.size(); ++l) {
     queries_.push_back(
         register_parameter("query_" + std::to_string(l + 1), torch::randn({sizes_[l], o.d_model}) * 0.02));
@@ -172,11 +197,16 @@ torch::Tensor TmtImpl::embed(const torch::Tensor& features, const torch::Tensor&
     points = points + extra;
   }
   std::vector<torch::Tensor> tokens{points.transpose(0, 1)};
+  // (M, B, E) per level from the projected frame features averaged over the anchors' spans.
+  torch::Tensor spans;
+  if (options_.span_features)
+    spans = torch::matmul(span_weights_, span_proj_->forward(features)).transpose(0, 1);
   int64_t offset = 0;
   for (size_t l = 0; l < sizes_.size(); ++l) {
     auto m =
         queries_[l] + motion_pe_.narrow(0, offset, sizes_[l]) + level_embedding_[static_cast<int64_t>(l)];
-    tokens.push_back(m.unsqueeze(1).expand({sizes_[l], b, options_.d_model}));
+    auto level = m.unsqueeze(1).expand({sizes_[l], b, options_.d_model});
+    tokens.push_back(spans.defined() ? level + spans.narrow(0, offset, sizes_[l]) : level);
     offset += sizes_[l];
   }
   return torch::cat(tokens, 0);

@@ -53,6 +53,7 @@ BmlicapConfig model_config(const capture::TrainConfig& c) {
   clamp_centroids(m.pointnet, c.points);
   m.handles_as_offsets = c.handles_as_offsets;
   m.mask_same_level_causal = c.mask_same_level_causal;
+  m.span_features = c.span_features;
   m.ik_feature = c.ik_feature == "tmt" ? IkFeature::kTmt : IkFeature::kPointNet;
   m.rot6d = c.rot6d == "row" ? Rot6dConvention::kRow : Rot6dConvention::kColumn;
   m.refine_steps = c.refine_steps;
@@ -66,6 +67,7 @@ LossOptions loss_options(const capture::TrainConfig& c) {
   l.w_fk = c.w_fk;
   l.theta = c.theta_loss == "axis_angle" ? ThetaLoss::kAxisAngle : ThetaLoss::kRotmat;
   l.betas = c.betas == "gt" ? FkBetas::kGt : FkBetas::kZero;
+  l.fk_norm = c.fk_loss == "euclidean" ? FkNorm::kEuclidean : FkNorm::kSquared;
   l.mask_end_handles = c.mask_end_handles;
   return l;
 }

@@ -17,6 +17,7 @@ struct TrainConfig {
   std::string ik_feature = "pointnet";
   std::string rot6d = "column";
   bool mask_same_level_causal = false;
+  bool span_features = false;
   bool handles_as_offsets = false;
   int refine_steps = 1;
   // Ablation switches (method doc §12): level strides, how coarse levels are fitted, the block mask, MMA.
@@ -36,6 +37,7 @@ struct TrainConfig {
   std::string drop_fill = "repeat";
   double min_visible = 0.5;
   bool augment_yaw = false;
+  bool canonical_azimuth = false;
   int infer_stride = 8;
 
   // Optimisation.
@@ -54,6 +56,7 @@ struct TrainConfig {
   double w_theta = 1.0;
   double w_fk = 1.0;
   std::string theta_loss = "rotmat";
+  std::string fk_loss = "squared";
   std::string betas = "zero";
   bool mask_end_handles = false;
   std::string motion_loss_on = "refined";
@@ -76,6 +79,9 @@ struct TrainConfig {
     v.field("rot6d", rot6d, cfg::doc("6D rotation layout (never mix checkpoints)").one_of({"column", "row"}));
     v.field("mask_same_level_causal", mask_same_level_causal,
             cfg::doc("motion tokens also causal within their own level"));
+    v.field("span_features", span_features,
+            cfg::doc("motion tokens also carry the mean PointNet++ feature of their anchor's span (the frames "
+                     "nearest to it), so each starts from its own frames, not only a learned query"));
     v.field("handles_as_offsets", handles_as_offsets, cfg::doc("store handles as offsets from anchors"));
     v.field("refine_steps", refine_steps, cfg::doc("TMT+MMA passes (1 = single pass)").range(1, 8));
     v.field("level_strides", level_strides,
@@ -107,6 +113,10 @@ struct TrainConfig {
     v.field("augment_yaw", augment_yaw,
             cfg::doc("turn each training window's scene about the sensor's vertical axis by a random yaw per "
                      "epoch (points, joints, root and targets; exact for a spinning LiDAR)"));
+    v.field("canonical_azimuth", canonical_azimuth,
+            cfg::doc("turn every frame about the sensor's vertical axis so that the subject lies on its +X axis "
+                     "(the network sees each subject from the same side; predictions are turned back); "
+                     "pre-training turns its frames alike"));
     v.field("infer_stride", infer_stride, cfg::doc("frames between inference window starts").range(1, 1024));
     v.field("epochs", epochs, cfg::doc("training epochs").range(1, 100000));
     v.field("batch", batch, cfg::doc("windows per batch (per process)").range(1, 4096));
@@ -126,6 +136,10 @@ struct TrainConfig {
     v.field("w_fk", w_fk, cfg::doc("weight of L_FK").range(0, 1e6));
     v.field("theta_loss", theta_loss, cfg::doc("L_theta on").one_of({"rotmat", "axis_angle"}));
     v.field("betas", betas, cfg::doc("shape used for FK in the loss").one_of({"zero", "gt"}));
+    v.field("fk_loss", fk_loss,
+            cfg::doc("L_FK per joint: squared (the paper's squared distance) or euclidean (the distance, as "
+                     "MPJPE scores: it commits to the likelier of two poses the points cannot tell apart)")
+                .one_of({"squared", "euclidean"}));
     v.field("mask_end_handles", mask_end_handles, cfg::doc("drop unused end handles from L_M"));
     v.field("motion_loss_on", motion_loss_on,
             cfg::doc("levels L_M supervises: the aggregated M'_l (whose finest anchors are the joints) or "

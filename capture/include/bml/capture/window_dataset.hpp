@@ -11,6 +11,10 @@
 //   re-expressed in the sensor-aligned body frame (bodies/frames.hpp) so that it matches the
 //   sensor-frame points; untouched by centring.
 // - trans: SMPL root translation in the SMPL body frame, as in motion.npz; untouched by centring.
+// With WindowOptions::canonical_azimuth the "centred sensor frame" of frame t is also turned by
+// Rz(-view_yaw(offset[t])) about Z, so every subject lies on the sensor's +X axis: sensor-frame
+// value = Rz(view_yaw) centred value + offset[t], and the root turns with it (view_root_turn).
+#include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -49,7 +53,9 @@ struct WindowOptions {
   // (LiveHPS `frame_mean`), infinity = one centroid for the whole window.
   double centroid_sigma = 2.0;
   LevelSchedule levels;  // levels.frames must equal frames
-  uint64_t seed = 0;     // random sampling draws: stream (seed, sequence number, "capture/points")
+  // Turn each frame about the sensor's Z so that its offset lies on +X (see the top of this file).
+  bool canonical_azimuth = false;
+  uint64_t seed = 0;  // random sampling draws: stream (seed, sequence number, "capture/points")
 };
 
 // One window of T frames; see the top of this file for the frame of each array.
@@ -74,7 +80,21 @@ struct Window {
   std::vector<float> betas;         // (10,)
   std::vector<float> occlusion;     // (T,) external occlusion ratio
   std::vector<Trajectory> targets;  // per level, coarse first: (M_l, 24 * 9), centred sensor frame
+  bool canonical_azimuth = false;   // loaded with WindowOptions::canonical_azimuth
 };
+
+// The azimuth (radians) of a sensor-frame offset (x, y, z): atan2(y, x), 0 at the origin. With
+// canonical_azimuth a frame is turned by its negative.
+double view_yaw(const float* offset);
+// The rotation that turns a root in the canonical frame (root_to_sensor_aligned of the turned
+// sensor frame) back into the sensor-aligned body frame: R_wb^T Rz(yaw) R_wb, applied on the left.
+Eigen::Matrix3d view_root_turn(double yaw);
+
+// Frame t of the window's frame back in the dataset's: `joints` (24 x 3, centred and, with
+// canonical_azimuth, turned) into the sensor frame (`sensor_joints`, 24 x 3), and `root` (a root
+// rotation as the window holds it) into the sensor-aligned body frame, in place.
+void uncentre_frame(const Window& window, int t, const float* joints, float* sensor_joints,
+                    Eigen::Matrix3d& root);
 
 // Fraction of the window's frames that hold human points (valid); 0 for a window without frames.
 double visible_fraction(const Window& window);

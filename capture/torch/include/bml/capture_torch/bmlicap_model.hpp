@@ -18,7 +18,7 @@ namespace bml::capture_torch {
 enum class IkFeature { kPointNet, kTmt };
 
 // The top-level switches are authoritative: the model writes handles_as_offsets into the
-// schedule and MMA, mask_same_level_causal and joints into the TMT, and the feature widths into
+// schedule and MMA, mask_same_level_causal, span_features and joints into the TMT, and the feature widths into
 // the TMT input and the STGCN.
 struct BmlicapConfig {
   capture::LevelSchedule schedule = default_schedule();  // T = 16, strides {4, 2, 1}
@@ -33,6 +33,8 @@ struct BmlicapConfig {
   Rot6dConvention rot6d = Rot6dConvention::kColumn;
   bool block_mask = true;
   bool mask_same_level_causal = false;
+  // Motion tokens also carry their anchor span's mean PointNet++ feature (TmtOptions::span_features).
+  bool span_features = false;
   bool handles_as_offsets = false;
   // MMA's top-down fusion; off (the ablation): the joints are the finest level's positions.
   bool mma = true;

@@ -16,6 +16,9 @@ namespace bml::capture_torch {
 
 enum class ThetaLoss { kRotmat, kAxisAngle };
 enum class FkBetas { kZero, kGt };
+// L_FK per joint: the squared distance (the paper's) or the distance itself (MPJPE, whose
+// minimiser under an ambiguous pose is the likelier mode, not the mean of the modes).
+enum class FkNorm { kSquared, kEuclidean };
 
 struct LossOptions {
   double w_motion = 0.5;
@@ -23,6 +26,7 @@ struct LossOptions {
   double w_fk = 1.0;
   ThetaLoss theta = ThetaLoss::kRotmat;
   FkBetas betas = FkBetas::kZero;
+  FkNorm fk_norm = FkNorm::kSquared;
   bool mask_end_handles = false;  // drop the unused first in-handle and last out-handle from L_M
 };
 
@@ -57,8 +61,8 @@ class BmlicapLoss {
   }
   // The baselines' loss: the motion term replaced by the joint term
   // L_J = (1 / (K T)) sum_t ||Ĵ_t - J_t||^2 on joints (B, T, K, 3), weighted by w_motion.
-  LossTerms joints(const torch::Tensor& joints, const torch::Tensor& target_joints, const torch::Tensor& rotmats,
-                   const LossTargets& target) const;
+  LossTerms joints(const torch::Tensor& joints, const torch::Tensor& target_joints,
+                   const torch::Tensor& rotmats, const LossTargets& target) const;
   const LossOptions& options() const { return options_; }
 
  private:

@@ -21,6 +21,8 @@ struct TmtOptions {
   bool block_mask = true;               // false: full attention (the ablation)
   bool mask_same_level_causal = false;  // also idx_k <= idx_q within a motion level
   bool pre_ln = false;                  // custom pre-LN layers instead of torch's post-LN ones
+  // Motion tokens also carry Linear(mean of the frame features over their anchor's span).
+  bool span_features = false;
 
   static TmtOptions tiny();   // 2 layers, d 128, 4 heads, ffn 256
   static TmtOptions small();  // 4 layers, d 256, 8 heads, ffn 1024
@@ -35,6 +37,10 @@ torch::Tensor token_levels(int64_t point_tokens, const std::vector<int64_t>& lev
 // allowed(q, k) = lvl_q >= lvl_k, plus idx_k <= idx_q inside a motion level if same_level_causal.
 torch::Tensor block_causal_mask(int64_t point_tokens, const std::vector<int64_t>& level_sizes,
                                 bool same_level_causal = false);
+// Row-stochastic (sum of level sizes, frames) matrix: each motion token's row averages the frames
+// of its anchor's span, the frames no other anchor of its level is nearer to (a frame equally
+// near two anchors is in both spans).
+torch::Tensor anchor_span_weights(int64_t frames, const std::vector<std::vector<int>>& anchor_frames);
 // Sinusoidal encoding of (real-valued) positions (N,) -> (N, dim), sin on even and cos on odd channels.
 torch::Tensor sinusoidal_encoding(const torch::Tensor& positions, int64_t dim);
 
@@ -81,8 +87,8 @@ class TmtImpl : public torch::nn::Module {
   TmtOptions options_;
   int64_t frames_;
   std::vector<int64_t> sizes_;
-  torch::Tensor mask_, point_pe_, motion_pe_;
-  torch::nn::Linear point_proj_{nullptr};
+  torch::Tensor mask_, point_pe_, motion_pe_, span_weights_;
+  torch::nn::Linear point_proj_{nullptr}, span_proj_{nullptr};
   std::vector<torch::Tensor> queries_;
   torch::Tensor level_embedding_;
   torch::nn::TransformerEncoder post_ln_{nullptr};
