@@ -62,6 +62,8 @@ void train(const TrainOptions& o) {
 struct InferOptions {
   std::string data, checkpoint, out, split = "val";
   int refine_steps = 0;
+  int stride = 0;
+  std::string blend;
 };
 
 void infer(const InferOptions& o) {
@@ -72,6 +74,8 @@ void infer(const InferOptions& o) {
   run.split = o.split;
   run.threads = bml::cli::thread_count();
   run.refine_steps = o.refine_steps;
+  run.stride = o.stride;
+  run.blend = o.blend;
   const ct::InferSummary s = ct::infer(run);
   std::printf("infer: %d sequences, %ld frames in %.2f s (%.1f frames/s) -> %s\n", s.sequences, s.frames,
               s.seconds, s.frames_per_second(), o.out.c_str());
@@ -124,6 +128,10 @@ void setup(CLI::App& app) {
   inf->add_option("--out", i->out, "Output directory for predictions")->required();
   inf->add_option("--split", i->split, "train, val or all")->capture_default_str();
   inf->add_option("--refine-steps", i->refine_steps, "TMT+MMA passes (0 = the checkpoint's)");
+  inf->add_option("--stride", i->stride, "Frames between window starts (0 = the checkpoint's infer_stride)")
+      ->check(CLI::Range(0, 1024));
+  inf->add_option("--blend", i->blend, "Frames in several windows: central or mean (default: the checkpoint's)")
+      ->check(CLI::IsMember({"central", "mean"}));
   inf->callback([i] { infer(*i); });
 
   auto p = std::make_shared<PretrainOptions>();

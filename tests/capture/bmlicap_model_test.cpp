@@ -169,6 +169,10 @@ TEST(BmlicapModel, LossTermsFollowTheirDefinitions) {
   const double want = (b * 24 * 3 * 1.0 / 2 + 0.25 / 4) / b;
   EXPECT_NEAR(motion_loss(pred, target).item<double>(), want, 1e-5);
   EXPECT_NEAR(motion_loss(pred, target, true).item<double>(), 0.25 / 4 / b, 1e-6);  // end handle masked
+  // As distances: each in-handle sqrt(3) off, the anchor 0.5.
+  const double distances = (b * 24 * std::sqrt(3.0) / 2 + 0.5 / 4) / b;
+  EXPECT_NEAR(motion_loss(pred, target, false, LossNorm::kEuclidean).item<double>(), distances, 1e-3);
+  EXPECT_NEAR(motion_loss(pred, target, true, LossNorm::kEuclidean).item<double>(), 0.5 / 4 / b, 1e-3);
 
   // The root of frame 1 turns by 0.2 rad about z in the target and by 0.5 rad in the prediction.
   auto gt_rot = bodies::axis_angle_to_rotmat(0.4 * torch::randn({b, t, 24, 3}));
@@ -189,6 +193,14 @@ TEST(BmlicapModel, LossTermsFollowTheirDefinitions) {
   EXPECT_NEAR(BmlicapLoss(body(), aa)(target, rot, targets).theta.item<double>(),
               2 * 0.09 / per_window_frames, 1e-5);
   EXPECT_NEAR(rotmat_loss(target, gt_rot, targets).total.item<double>(), 0.0, 1e-9);
+  // L_theta as distances: the Frobenius distance of the matrices, or the axis-angles' 0.3.
+  LossOptions theta_distance;
+  theta_distance.theta_norm = LossNorm::kEuclidean;
+  EXPECT_NEAR(BmlicapLoss(body(), theta_distance)(target, rot, targets).theta.item<double>(),
+              2 * std::sqrt(4 * (1 - std::cos(0.3))) / per_window_frames, 1e-5);
+  theta_distance.theta = ThetaLoss::kAxisAngle;
+  EXPECT_NEAR(BmlicapLoss(body(), theta_distance)(target, rot, targets).theta.item<double>(),
+              2 * 0.3 / per_window_frames, 1e-5);
   LossOptions gt_betas;
   gt_betas.betas = FkBetas::kGt;
   EXPECT_THROW(BmlicapLoss(body(), gt_betas)(target, rot, targets), InputError);
@@ -207,7 +219,7 @@ TEST(BmlicapModel, LossTermsFollowTheirDefinitions) {
   moved.fk_joints[1][2][7].add_(torch::tensor({0.3f, 0.4f, 0.0f}));
   EXPECT_NEAR(rotmat_loss(target, gt_rot, moved).fk.item<double>(), 0.25 / per_window_frames, 1e-6);
   LossOptions euclidean;
-  euclidean.fk_norm = FkNorm::kEuclidean;
+  euclidean.fk_norm = LossNorm::kEuclidean;
   const BmlicapLoss distance_loss(body(), euclidean);
   EXPECT_NEAR(distance_loss(target, gt_rot, moved).fk.item<double>(), 0.5 / per_window_frames, 1e-5);
   // Its gradient at zero distance is finite.

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "bml/capture_torch/bmlicap_model.hpp"
@@ -211,6 +212,27 @@ TEST(Trainer, InferWritesSmplConventionPredictions) {
   const double d = std::hypot(j[0], j[1]);
   EXPECT_GT(d, 2.0);
   EXPECT_LT(d, 8.0);
+
+  // Every window two frames apart, blended: the joints move towards the other windows' and the
+  // rotations stay rotations (FK keeps the bones' lengths, which a mean of joints would shorten).
+  r.stride = 2;
+  r.blend = "mean";
+  r.out = scratch / "pred_mean";
+  EXPECT_EQ(infer(r).frames, 5 * 24);
+  const npy::Archive m = npy::load_npz(r.out / "seq_000000.npz");
+  const auto jm = m.at("joints").as_double(), fk = a.at("joints_fk").as_double(),
+             fkm = m.at("joints_fk").as_double();
+  double moved = 0;
+  for (size_t i = 0; i < j.size(); ++i) moved = std::max(moved, std::abs(jm[i] - j[i]));
+  EXPECT_GT(moved, 1e-4);
+  EXPECT_LT(moved, 0.5);
+  const auto bone = [](const std::vector<double>& p, size_t f, size_t from, size_t to) {
+    const size_t x = f * 72 + from * 3, y = f * 72 + to * 3;
+    return std::hypot(p[x] - p[y], p[x + 1] - p[y + 1], p[x + 2] - p[y + 2]);
+  };
+  for (size_t f = 0; f < 24; ++f)
+    for (const auto& [pa, ch] : {std::pair<size_t, size_t>{1, 4}, {4, 7}, {16, 18}, {18, 20}})
+      EXPECT_NEAR(bone(fkm, f, pa, ch), bone(fk, f, pa, ch), 1e-4) << "frame " << f << " joint " << ch;
 }
 
 // canonical_azimuth (pre-training, training and inference) with span features: the predictions

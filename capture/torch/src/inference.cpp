@@ -2,6 +2,7 @@
 #include <torch/torch.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <bml/bodies/body_model.hpp>
@@ -26,6 +27,18 @@ namespace bml::capture_torch {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+namespace {
+
+// The rotation closest to m in the Frobenius norm (m a weighted sum of rotations: their chordal mean).
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+}  // namespace
+
 InferSummary infer(const InferRun& run) {
   at::set_num_threads(std::max(1, run.threads));
   keep_freed_memory();
@@ -38,6 +51,10 @@ InferSummary infer(const InferRun& run) {
     throw InputError(run.checkpoint.string() + ": not a bmlicap training checkpoint (" + e.what() + ")");
   }
   if (run.refine_steps > 0) c.refine_steps = run.refine_steps;
+  if (run.stride > 0) c.infer_stride = run.stride;
+  if (!run.blend.empty()) c.infer_blend = run.blend;
+  if (c.infer_blend != "central" && c.infer_blend != "mean")
+    throw InputError("infer: blend must be central or mean, not '" + c.infer_blend + "'");
   const CaptureNet model(c);
   load_checkpoint(run.checkpoint, model.module(), nullptr, true);
   model.module().eval();
@@ -58,9 +75,13 @@ InferSummary infer(const InferRun& run) {
     const int frames = data.sequence_frames()[q];
     const std::vector<capture::Window> windows = data.load_sequence(static_cast<int>(q));
     if (windows.empty()) continue;
-    // Each frame keeps the prediction of the window where it is most central.
+    // Per frame: the prediction of the window where it is most central (central), or the mean of
+    // every window's weighted by centrality, rotations projected back onto SO(3) (mean).
+    const bool blend = c.infer_blend == "mean";
+    std::vector<double> weight(static_cast<size_t>(frames), 0.0);
     std::vector<double> centrality(static_cast<size_t>(frames), -std::numeric_limits<double>::infinity());
-    torch::Tensor joints = torch::zeros({frames, 24, 3}), rot = torch::zeros({frames, 24, 3, 3});
+    std::vector<Eigen::Matrix3d> rot_sum(static_cast<size_t>(frames) * 24, Eigen::Matrix3d::Zero());
+    std::vector<double> joint_sum(static_cast<size_t>(frames) * 72, 0.0);
     const int batch = std::max(1, c.batch);
     for (size_t w0 = 0; w0 < windows.size(); w0 += static_cast<size_t>(batch)) {
       check_memory(run.out.string() + ": inference");
@@ -69,30 +90,58 @@ InferSummary infer(const InferRun& run) {
         idx.push_back(i);
       const capture::Batch b = capture::assemble_batch(windows, idx);
       const BmlicapOutput out = model.forward(to_tensor(b.points));
+      const torch::Tensor rots = out.rotmats.to(torch::kDouble).contiguous();
+      const auto r_acc = rots.accessor<double, 5>();
       for (size_t k = 0; k < idx.size(); ++k) {
         const capture::Window& w = windows[idx[k]];
         for (int t = 0; t < w.frames; ++t) {
           if (w.padded[static_cast<size_t>(t)]) continue;
-          const int f = w.frame_index[static_cast<size_t>(t)];
-          const double score = -std::abs(t - 0.5 * (w.frames - 1));
-          if (score <= centrality[static_cast<size_t>(f)]) continue;
-          centrality[static_cast<size_t>(f)] = score;
+          const auto f = static_cast<size_t>(w.frame_index[static_cast<size_t>(t)]);
+          const double score = 0.5 * w.frames - std::abs(t - 0.5 * (w.frames - 1));
+          if (!blend && score <= centrality[f]) continue;
+          const double wt = blend ? score : 1.0;
+          if (!blend) {
+            centrality[f] = score;
+            weight[f] = 0;
+            std::fill_n(joint_sum.begin() + static_cast<std::ptrdiff_t>(f * 72), 72, 0.0);
+            std::fill_n(rot_sum.begin() + static_cast<std::ptrdiff_t>(f * 24), 24, Eigen::Matrix3d::Zero());
+          }
           const auto kk = static_cast<int64_t>(k);
+          Eigen::Matrix3d root;
+          for (int a = 0; a < 3; ++a)
+            for (int e = 0; e < 3; ++e) root(a, e) = r_acc[kk][t][0][a][e];
           // Back in the sensor frame and the sensor-aligned body frame.
           const torch::Tensor centred = out.joints[kk][t].contiguous();
-          const torch::Tensor r = out.rotmats[kk][t][0].to(torch::kDouble).contiguous();
-          Eigen::Matrix3d root =
-              Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data_ptr<double>());
           std::array<float, 72> sensor{};
           capture::uncentre_frame(w, t, centred.data_ptr<float>(), sensor.data(), root);
-          joints[f] = torch::from_blob(sensor.data(), {24, 3}, torch::kFloat).clone();
-          rot[f] = out.rotmats[kk][t].clone();
-          const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rm = root;
-          rot[f][0] =
-              torch::from_blob(const_cast<double*>(rm.data()), {3, 3}, torch::kDouble).to(torch::kFloat);
+          weight[f] += wt;
+          for (size_t i = 0; i < 72; ++i) joint_sum[f * 72 + i] += wt * sensor[i];
+          rot_sum[f * 24] += wt * root;
+          for (int j = 1; j < 24; ++j) {
+            Eigen::Matrix3d r;
+            for (int a = 0; a < 3; ++a)
+              for (int e = 0; e < 3; ++e) r(a, e) = r_acc[kk][t][j][a][e];
+            rot_sum[f * 24 + static_cast<size_t>(j)] += wt * r;
+          }
         }
       }
     }
+    torch::Tensor joints = torch::zeros({frames, 24, 3}, torch::kDouble);
+    torch::Tensor rot = torch::zeros({frames, 24, 3, 3}, torch::kDouble);
+    {
+      auto j_out = joints.accessor<double, 3>();
+      auto r_out = rot.accessor<double, 4>();
+      for (size_t f = 0; f < static_cast<size_t>(frames); ++f) {
+        if (weight[f] <= 0) continue;
+        for (size_t i = 0; i < 72; ++i) j_out[f][i / 3][i % 3] = joint_sum[f * 72 + i] / weight[f];
+        for (size_t j = 0; j < 24; ++j) {
+          const Eigen::Matrix3d r = nearest_rotation(rot_sum[f * 24 + j]);
+          for (int a = 0; a < 3; ++a)
+            for (int e = 0; e < 3; ++e) r_out[f][j][a][e] = r(a, e);
+        }
+      }
+    }
+    rot = rot.to(torch::kFloat);
 
     // SMPL convention: root back in the dataset's body frame, trans from the predicted pelvis.
     const npy::Archive motion = npy::load_npz(run.data / name / "motion.npz");

@@ -23,10 +23,19 @@ void check_rotmats(const torch::Tensor& r, const char* what) {
   }
 }
 
+// The sum over points of their squared distances, or of the distances through sqrt(d^2 + eps^2)
+// (finite gradients at zero); sq holds squared differences whose last `dims` axes make one point.
+torch::Tensor point_sum(const torch::Tensor& sq, LossNorm norm, int64_t dims) {
+  if (norm == LossNorm::kSquared) return sq.sum();
+  torch::Tensor d2 = sq;
+  for (int64_t i = 0; i < dims; ++i) d2 = d2.sum(-1);
+  return (d2 + 1e-12).sqrt().sum();
+}
+
 }  // namespace
 
 torch::Tensor motion_loss(const std::vector<torch::Tensor>& predicted,
-                          const std::vector<torch::Tensor>& target, bool mask_end_handles) {
+                          const std::vector<torch::Tensor>& target, bool mask_end_handles, LossNorm norm) {
   if (predicted.empty() || predicted.size() != target.size()) {
     throw InputError("motion_loss: needs the same non-zero number of predicted and target levels");
   }
@@ -38,7 +47,8 @@ torch::Tensor motion_loss(const std::vector<torch::Tensor>& predicted,
     }
     auto sq = (p - target[l]).pow(2);
     if (mask_end_handles) sq = sq * end_mask(p.size(1), p.size(2), p);
-    auto term = sq.sum() / static_cast<double>(p.size(0) * p.size(1));
+    const std::vector<int64_t> points = {p.size(0), p.size(1), p.size(2), 3, 3};
+    auto term = point_sum(sq.reshape(points), norm, 1) / static_cast<double>(p.size(0) * p.size(1));
     total = total.defined() ? total + term : term;
   }
   return total;
@@ -72,10 +82,11 @@ void BmlicapLoss::rotation_terms(const torch::Tensor& rotmats, const LossTargets
     throw InputError("BmlicapLoss: rotation shapes differ");
   const double per_frame = static_cast<double>(rotmats.size(0) * rotmats.size(1) * 24);
   if (options_.theta == ThetaLoss::kRotmat) {
-    out.theta = (rotmats - target.rotmats).pow(2).sum() / per_frame;
+    out.theta = point_sum((rotmats - target.rotmats).pow(2), options_.theta_norm, 2) / per_frame;
   } else {
-    out.theta =
-        (matrix_to_axis_angle(rotmats) - matrix_to_axis_angle(target.rotmats)).pow(2).sum() / per_frame;
+    out.theta = point_sum((matrix_to_axis_angle(rotmats) - matrix_to_axis_angle(target.rotmats)).pow(2),
+                          options_.theta_norm, 1) /
+                per_frame;
   }
   torch::Tensor want = target.fk_joints;
   if (!want.defined()) {
@@ -85,16 +96,14 @@ void BmlicapLoss::rotation_terms(const torch::Tensor& rotmats, const LossTargets
              want.size(2) != 24 || want.size(3) != 3) {
     throw InputError("BmlicapLoss: FK target joints must be (B, T, 24, 3)");
   }
-  const torch::Tensor sq = (fk(rotmats, target.betas) - want).pow(2);
-  // The distance through sqrt(d^2 + eps^2): finite gradients at zero distance.
-  out.fk = (options_.fk_norm == FkNorm::kSquared ? sq.sum() : (sq.sum(-1) + 1e-12).sqrt().sum()) / per_frame;
+  out.fk = point_sum((fk(rotmats, target.betas) - want).pow(2), options_.fk_norm, 1) / per_frame;
   out.total = options_.w_motion * out.motion + options_.w_theta * out.theta + options_.w_fk * out.fk;
 }
 
 LossTerms BmlicapLoss::operator()(const std::vector<torch::Tensor>& levels, const torch::Tensor& rotmats,
                                   const LossTargets& target) const {
   LossTerms out;
-  out.motion = motion_loss(levels, target.levels, options_.mask_end_handles);
+  out.motion = motion_loss(levels, target.levels, options_.mask_end_handles, options_.motion_norm);
   rotation_terms(rotmats, target, out);
   return out;
 }
@@ -104,7 +113,7 @@ LossTerms BmlicapLoss::joints(const torch::Tensor& joints, const torch::Tensor& 
   if (joints.dim() != 4 || joints.size(3) != 3 || !joints.sizes().equals(target_joints.sizes()))
     throw InputError("BmlicapLoss: joints and their targets must both be (B, T, K, 3)");
   LossTerms out;
-  out.motion = (joints - target_joints).pow(2).sum() /
+  out.motion = point_sum((joints - target_joints).pow(2), options_.motion_norm, 1) /
                static_cast<double>(joints.size(0) * joints.size(1) * joints.size(2));
   rotation_terms(rotmats, target, out);
   return out;

@@ -67,7 +67,10 @@ LossOptions loss_options(const capture::TrainConfig& c) {
   l.w_fk = c.w_fk;
   l.theta = c.theta_loss == "axis_angle" ? ThetaLoss::kAxisAngle : ThetaLoss::kRotmat;
   l.betas = c.betas == "gt" ? FkBetas::kGt : FkBetas::kZero;
-  l.fk_norm = c.fk_loss == "euclidean" ? FkNorm::kEuclidean : FkNorm::kSquared;
+  const auto norm = [](const std::string& n) { return n == "euclidean" ? LossNorm::kEuclidean : LossNorm::kSquared; };
+  l.motion_norm = norm(c.motion_loss);
+  l.theta_norm = norm(c.theta_norm);
+  l.fk_norm = norm(c.fk_loss);
   l.mask_end_handles = c.mask_end_handles;
   return l;
 }

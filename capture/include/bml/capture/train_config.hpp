@@ -39,6 +39,7 @@ struct TrainConfig {
   bool augment_yaw = false;
   bool canonical_azimuth = false;
   int infer_stride = 8;
+  std::string infer_blend = "central";
 
   // Optimisation.
   int epochs = 30;
@@ -57,6 +58,8 @@ struct TrainConfig {
   double w_fk = 1.0;
   std::string theta_loss = "rotmat";
   std::string fk_loss = "squared";
+  std::string motion_loss = "squared";
+  std::string theta_norm = "squared";
   std::string betas = "zero";
   bool mask_end_handles = false;
   std::string motion_loss_on = "refined";
@@ -118,6 +121,10 @@ struct TrainConfig {
                      "(the network sees each subject from the same side; predictions are turned back); "
                      "pre-training turns its frames alike"));
     v.field("infer_stride", infer_stride, cfg::doc("frames between inference window starts").range(1, 1024));
+    v.field("infer_blend", infer_blend,
+            cfg::doc("a frame in several inference windows takes the prediction of the one where it is most "
+                     "central, or the mean of all, weighted by centrality (rotations: their chordal mean)")
+                .one_of({"central", "mean"}));
     v.field("epochs", epochs, cfg::doc("training epochs").range(1, 100000));
     v.field("batch", batch, cfg::doc("windows per batch (per process)").range(1, 4096));
     v.field("lr", lr, cfg::doc("AdamW learning rate").range(1e-8, 1));
@@ -139,6 +146,14 @@ struct TrainConfig {
     v.field("fk_loss", fk_loss,
             cfg::doc("L_FK per joint: squared (the paper's squared distance) or euclidean (the distance, as "
                      "MPJPE scores: it commits to the likelier of two poses the points cannot tell apart)")
+                .one_of({"squared", "euclidean"}));
+    v.field("motion_loss", motion_loss,
+            cfg::doc("L_M per anchor and handle (the joint term for the baselines): squared or euclidean, as "
+                     "fk_loss")
+                .one_of({"squared", "euclidean"}));
+    v.field("theta_norm", theta_norm,
+            cfg::doc("L_theta per joint: the squared difference of its matrices (or axis-angles) or its "
+                     "distance, as fk_loss")
                 .one_of({"squared", "euclidean"}));
     v.field("mask_end_handles", mask_end_handles, cfg::doc("drop unused end handles from L_M"));
     v.field("motion_loss_on", motion_loss_on,

@@ -16,9 +16,10 @@ namespace bml::capture_torch {
 
 enum class ThetaLoss { kRotmat, kAxisAngle };
 enum class FkBetas { kZero, kGt };
-// L_FK per joint: the squared distance (the paper's) or the distance itself (MPJPE, whose
+// A term per point (L_M: each anchor and handle; L_theta: each joint's matrix or axis-angle;
+// L_FK: each joint): the squared distance (the paper's) or the distance itself (MPJPE, whose
 // minimiser under an ambiguous pose is the likelier mode, not the mean of the modes).
-enum class FkNorm { kSquared, kEuclidean };
+enum class LossNorm { kSquared, kEuclidean };
 
 struct LossOptions {
   double w_motion = 0.5;
@@ -26,7 +27,9 @@ struct LossOptions {
   double w_fk = 1.0;
   ThetaLoss theta = ThetaLoss::kRotmat;
   FkBetas betas = FkBetas::kZero;
-  FkNorm fk_norm = FkNorm::kSquared;
+  LossNorm motion_norm = LossNorm::kSquared;
+  LossNorm theta_norm = LossNorm::kSquared;
+  LossNorm fk_norm = LossNorm::kSquared;
   bool mask_end_handles = false;  // drop the unused first in-handle and last out-handle from L_M
 };
 
@@ -48,7 +51,8 @@ struct LossTerms {
 
 // L_M alone: predictions and targets (B, M_l, K, 9) per level.
 torch::Tensor motion_loss(const std::vector<torch::Tensor>& predicted,
-                          const std::vector<torch::Tensor>& target, bool mask_end_handles = false);
+                          const std::vector<torch::Tensor>& target, bool mask_end_handles = false,
+                          LossNorm norm = LossNorm::kSquared);
 
 class BmlicapLoss {
  public:
