@@ -29,6 +29,12 @@ find_package(assimp REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(PCL REQUIRED COMPONENTS common io kdtree search filters segmentation sample_consensus)
 find_package(Torch REQUIRED)
+# The other dependencies use the C++11 string ABI; a LibTorch built with the old one cannot link with them.
+if(TORCH_CXX_FLAGS MATCHES "_GLIBCXX_USE_CXX11_ABI=0")
+  message(FATAL_ERROR "LibTorch in ${Torch_DIR} uses the pre-C++11 ABI (${TORCH_CXX_FLAGS}); "
+                      "use a cxx11-ABI LibTorch (-DCMAKE_PREFIX_PATH=<libtorch>)")
+endif()
+message(STATUS "LibTorch ${Torch_VERSION} in ${Torch_DIR}")
 find_package(benchmark REQUIRED)
 if(BML_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -35,7 +35,8 @@ void run(const Options& o, bml::bench::Report& report) {
   const double refined =
       bml::capture_torch::inference_frames_per_second(config("small", o.refine_steps), threads, o.seconds);
   const std::string shape =
-      fmt::format("{} threads, {} windows of {} frames x {} points", threads, o.batch, o.window, o.points);
+      fmt::format("{} threads, {}, {} windows of {} frames x {} points", threads,
+                  bml::capture_torch::default_device(), o.batch, o.window, o.points);
   report.compare("infer: tiny model", tiny, "small model", small, "frames/s", true, shape);
   report.compare(fmt::format("infer: small model, {}-step iterative refinement", o.refine_steps), refined,
                  "small model, single pass", small, "frames/s", true, shape);

@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "bml/capture_torch/trainer.hpp"
 #include "bml/core/bench.hpp"
 #include "bml/core/error.hpp"
 #include "bml/core/limits.hpp"
@@ -79,13 +80,16 @@ int main(int argc, char** argv) {
       "bmlicap: synthetic LiDAR human-motion data generator, BMLiCap pipeline and evaluation harness.\n"
       "Exit codes: 0 ok, 1 runtime failure, 2 bad usage, config or input."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("bmlicap 0.1.0"));
+  app.set_version_flag("--version", [] { return "bmlicap 0.1.0 (" + bml::capture_torch::torch_build_info() + ")"; });
   std::string level = "info";
   app.add_option("--log-level", level, "Log level: trace, debug, info, warn, error, off")
       ->capture_default_str();
   bml::cli::g_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--threads", bml::cli::g_threads, "Worker threads for every parallel stage")
       ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  std::string device = "cpu";
+  app.add_option("--device", device, "Device of the networks (train, pretrain, infer, run, sweep, bench): cpu, cuda or cuda:N")
       ->capture_default_str();
   uint64_t max_file_mb = bml::ProcessLimits{}.max_file_bytes >> 20, max_memory_mb = 0;
   app.add_option("--max-file-mb", max_file_mb, "Largest input file any reader accepts (MiB)")
@@ -102,6 +106,7 @@ int main(int argc, char** argv) {
     bml::set_process_limits({max_file_mb << 20, memory});
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     static_cast<size_t>(bml::cli::g_threads));
+    bml::capture_torch::set_default_device(device);
   });
 
   try {

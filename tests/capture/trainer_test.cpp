@@ -396,6 +396,55 @@ TEST(Trainer, BadDatasetIsAnInputError) {
   EXPECT_THROW(train(small_config(), r), InputError);
 }
 
+// An explicit cpu trains as the default does, and a CUDA device the machine lacks is an input
+// error before anything is written. With CUDA: a CPU checkpoint infers on the GPU as on the CPU,
+// and a run trained on the GPU resumes and infers on the CPU.
+TEST(Trainer, RunsOnTheDeviceItNames) {
+  const fs::path scratch = test::scratch_dir();
+  capture::TrainConfig c = small_config();
+  c.epochs = 1;
+  const TrainSummary host = train(c, run_in(scratch / "default"));
+  TrainRun cpu = run_in(scratch / "cpu");
+  cpu.device = "cpu";
+  train(c, cpu);
+  expect_same_weights(scratch / "default" / "last.pt", scratch / "cpu" / "last.pt");
+  InferRun r;
+  r.data = dataset_dir();
+  r.checkpoint = scratch / "cpu" / "best.pt";
+  r.out = scratch / "pred_cpu";
+  r.split = "all";
+  r.device = "cpu";
+  EXPECT_EQ(infer(r).frames, 5 * 24);
+  const auto on_cpu = npy::load_npz(r.out / "seq_000000.npz").at("joints").as_double();
+
+  TrainRun gpu = run_in(scratch / "cuda");
+  gpu.device = "cuda";
+  r.device = "cuda";
+  r.out = scratch / "pred_cuda";
+  if (!torch::cuda::is_available()) {
+    EXPECT_THROW(train(c, gpu), InputError);
+    EXPECT_FALSE(fs::exists(gpu.out));
+    EXPECT_THROW(infer(r), InputError);
+    EXPECT_FALSE(fs::exists(r.out));
+    return;
+  }
+  EXPECT_EQ(infer(r).frames, 5 * 24);
+  const auto on_gpu = npy::load_npz(r.out / "seq_000000.npz").at("joints").as_double();
+  ASSERT_EQ(on_gpu.size(), on_cpu.size());
+  for (size_t i = 0; i < on_cpu.size(); ++i) ASSERT_NEAR(on_gpu[i], on_cpu[i], 1e-3) << i;
+  const TrainSummary trained = train(c, gpu);
+  EXPECT_NEAR(trained.history[0].loss, host.history[0].loss, 0.05 * host.history[0].loss);
+  c.epochs = 2;
+  TrainRun resumed = run_in(scratch / "cuda");
+  resumed.resume = true;
+  resumed.device = "cpu";
+  EXPECT_EQ(train(c, resumed).history.size(), 2u);
+  r.checkpoint = gpu.out / "last.pt";
+  r.device = "cpu";
+  r.out = scratch / "pred_resumed";
+  EXPECT_EQ(infer(r).frames, 5 * 24);
+}
+
 int free_port() {
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};

@@ -46,6 +46,24 @@ TEST(Cli, UnknownCommandIsUsageError) {
   EXPECT_EQ(bmlicap("frobnicate").code, 2);
 }
 
+// --device names cpu, cuda or cuda:N; a device the build or machine lacks exits 2 before any work.
+TEST(Cli, DeviceIsCheckedBeforeAnyWork) {
+  const Result version = bmlicap("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_NE(version.output.find("LibTorch "), std::string::npos) << version.output;
+  const Result bad = bmlicap("--device gpu inspect config --schema");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--device: 'gpu' is not cpu, cuda or cuda:N"), std::string::npos) << bad.output;
+  EXPECT_EQ(bmlicap("--device cpu inspect config --schema").code, 0);
+  if (version.output.find("CUDA not available") == std::string::npos) return;
+  const auto dir = bml::test::scratch_dir();
+  const Result cuda = bmlicap("--device cuda train --data " + (dir / "none").string() + " --out " +
+                              (dir / "out").string());
+  EXPECT_EQ(cuda.code, 2) << cuda.output;
+  EXPECT_NE(cuda.output.find("--device cuda: no CUDA device"), std::string::npos) << cuda.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(Cli, TypoInConfigKeyExits2WithLocationAndNoOutput) {
   const auto dir = bml::test::scratch_dir();
   const auto cfg = write(dir, "typo.yaml", std::string(kGood) + "representation_study:\n  windw: 16\n");

@@ -14,7 +14,7 @@ constexpr int64_t kFormat = 1;
 
 c10::Dict<std::string, torch::Tensor> to_dict(const torch::OrderedDict<std::string, torch::Tensor>& named) {
   c10::Dict<std::string, torch::Tensor> d;
-  for (const auto& item : named) d.insert(item.key(), item.value().detach().clone());
+  for (const auto& item : named) d.insert(item.key(), item.value().detach().to(torch::kCPU).clone());
   return d;
 }
 
@@ -55,11 +55,11 @@ void restore(const std::string& file, const char* kind, const c10::IValue& store
   }
 }
 
-torch::serialize::InputArchive open(const std::filesystem::path& path) {
+torch::serialize::InputArchive open(const std::filesystem::path& path, torch::Device device) {
   const std::string bytes = read_file(path);
   torch::serialize::InputArchive in;
   try {
-    in.load_from(bytes.data(), bytes.size());
+    in.load_from(bytes.data(), bytes.size(), device);
   } catch (const c10::Error& e) {
     throw InputError(path.string() + ": not a checkpoint (" + e.what_without_backtrace() + ")");
   }
@@ -99,9 +99,9 @@ void save_checkpoint(const std::filesystem::path& path, const torch::nn::Module&
 }
 
 CheckpointMeta load_checkpoint(const std::filesystem::path& path, torch::nn::Module& module,
-                               torch::optim::Optimizer* optimizer, bool strict) {
+                               torch::optim::Optimizer* optimizer, bool strict, torch::Device device) {
   const std::string file = path.string();
-  auto in = open(path);
+  auto in = open(path, device);
   try {
     CheckpointMeta meta = read_meta(file, in);
     c10::IValue params, buffers;
@@ -121,7 +121,7 @@ CheckpointMeta load_checkpoint(const std::filesystem::path& path, torch::nn::Mod
 }
 
 CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path) {
-  auto in = open(path);
+  auto in = open(path, torch::kCPU);
   return read_meta(path.string(), in);
 }
 

@@ -52,12 +52,13 @@ ProcessGroup::~ProcessGroup() = default;
 
 namespace {
 
-// Runs `op` on one flat buffer holding every tensor, then copies the result back into them.
+// Runs `op` on one flat host buffer holding every tensor (Gloo reduces host memory), then copies
+// the result back into them, on whatever device they live.
 template <class Op>
 void on_flat_buffer(const std::vector<torch::Tensor>& tensors, Op op) {
   std::vector<torch::Tensor> flat;
   for (const auto& t : tensors) flat.push_back(t.reshape({-1}));
-  std::vector<at::Tensor> buffer = {torch::cat(flat)};
+  std::vector<at::Tensor> buffer = {torch::cat(flat).to(torch::kCPU)};
   op(buffer);
   int64_t at = 0;
   for (const auto& t : tensors) {

@@ -42,6 +42,7 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
 InferSummary infer(const InferRun& run) {
   at::set_num_threads(std::max(1, run.threads));
   keep_freed_memory();
+  const torch::Device device = resolve_device(run.device);
   torch::NoGradGuard no_grad;
   const CheckpointMeta meta = read_checkpoint_meta(run.checkpoint);
   capture::TrainConfig c;
@@ -57,6 +58,7 @@ InferSummary infer(const InferRun& run) {
     throw InputError("infer: blend must be central or mean, not '" + c.infer_blend + "'");
   const CaptureNet model(c);
   load_checkpoint(run.checkpoint, model.module(), nullptr, true);
+  model.module().to(device);
   model.module().eval();
   const auto body_model = bodies::open_body();
   const bodies::TorchBody body(*body_model);
@@ -89,8 +91,10 @@ InferSummary infer(const InferRun& run) {
       for (size_t i = w0; i < std::min(windows.size(), w0 + static_cast<size_t>(batch)); ++i)
         idx.push_back(i);
       const capture::Batch b = capture::assemble_batch(windows, idx);
-      const BmlicapOutput out = model.forward(to_tensor(b.points));
-      const torch::Tensor rots = out.rotmats.to(torch::kDouble).contiguous();
+      const BmlicapOutput out = model.forward(to_tensor(b.points, device));
+      // The blending runs on the host.
+      const torch::Tensor rots = out.rotmats.to(torch::kCPU, torch::kDouble).contiguous();
+      const torch::Tensor joints_out = out.joints.to(torch::kCPU, torch::kFloat).contiguous();
       const auto r_acc = rots.accessor<double, 5>();
       for (size_t k = 0; k < idx.size(); ++k) {
         const capture::Window& w = windows[idx[k]];
@@ -111,7 +115,7 @@ InferSummary infer(const InferRun& run) {
           for (int a = 0; a < 3; ++a)
             for (int e = 0; e < 3; ++e) root(a, e) = r_acc[kk][t][0][a][e];
           // Back in the sensor frame and the sensor-aligned body frame.
-          const torch::Tensor centred = out.joints[kk][t].contiguous();
+          const torch::Tensor centred = joints_out[kk][t].contiguous();
           std::array<float, 72> sensor{};
           capture::uncentre_frame(w, t, centred.data_ptr<float>(), sensor.data(), root);
           weight[f] += wt;
@@ -199,19 +203,24 @@ InferSummary infer(const InferRun& run) {
   return s;
 }
 
-double inference_frames_per_second(const capture::TrainConfig& c, int threads, double min_seconds) {
+double inference_frames_per_second(const capture::TrainConfig& c, int threads, double min_seconds,
+                                   const std::string& device_name) {
   at::set_num_threads(std::max(1, threads));
   keep_freed_memory();
+  const torch::Device device = resolve_device(device_name);
   torch::NoGradGuard no_grad;
   torch::manual_seed(c.seed);
   const CaptureNet model(c);
+  model.module().to(device);
   model.module().eval();
-  const torch::Tensor points = torch::randn({c.batch, c.window, c.points, 3}) * 0.3;
-  model.forward(points);  // warm-up
+  const torch::Tensor points = (torch::randn({c.batch, c.window, c.points, 3}) * 0.3).to(device);
+  // The joints back on the host: the wait for an asynchronous device is part of the time.
+  const auto run_once = [&] { return model.forward(points).joints.to(torch::kCPU); };
+  run_once();  // warm-up
   int64_t frames = 0;
   const auto t0 = std::chrono::steady_clock::now();
   do {
-    model.forward(points);
+    run_once();
     frames += static_cast<int64_t>(c.batch) * c.window;
   } while (seconds_since(t0) < min_seconds);
   return static_cast<double>(frames) / seconds_since(t0);

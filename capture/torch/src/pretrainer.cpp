@@ -86,11 +86,11 @@ struct Split {
   torch::Tensor points, parts, joints;
 };
 
-Split as_tensors(const Frames& f, int points) {
+Split as_tensors(const Frames& f, int points, torch::Device device) {
   const auto n = static_cast<int64_t>(f.count);
-  return {torch::from_blob(const_cast<float*>(f.points.data()), {n, points, 3}, torch::kFloat).clone(),
-          torch::from_blob(const_cast<int64_t*>(f.parts.data()), {n, points}, torch::kLong).clone(),
-          torch::from_blob(const_cast<float*>(f.joints.data()), {n, 24, 3}, torch::kFloat).clone()};
+  return {torch::from_blob(const_cast<float*>(f.points.data()), {n, points, 3}, torch::kFloat).clone().to(device),
+          torch::from_blob(const_cast<int64_t*>(f.parts.data()), {n, points}, torch::kLong).clone().to(device),
+          torch::from_blob(const_cast<float*>(f.joints.data()), {n, 24, 3}, torch::kFloat).clone().to(device)};
 }
 
 }  // namespace
@@ -98,17 +98,19 @@ Split as_tensors(const Frames& f, int points) {
 PretrainSummary pretrain(const capture::TrainConfig& c, const PretrainRun& run) {
   at::set_num_threads(std::max(1, run.threads));
   keep_freed_memory();
+  const torch::Device device = resolve_device(run.device);
   fs::create_directories(run.out);
   const Frames train_frames = load_frames(run.data, c, capture::Split::kTrain);
   const Frames val_frames = load_frames(run.data, c, capture::Split::kVal);
   if (train_frames.count == 0)
     throw InputError(run.data.string() + ": no human instances in the train split");
-  const Split tr = as_tensors(train_frames, c.points);
-  const Split va = val_frames.count ? as_tensors(val_frames, c.points) : tr;
+  const Split tr = as_tensors(train_frames, c.points, device);
+  const Split va = val_frames.count ? as_tensors(val_frames, c.points, device) : tr;
 
   torch::manual_seed(c.seed);
   PointNet2Encoder encoder(model_config(c).pointnet);
   PointNet2Pretrain net(encoder);
+  net->to(device);
   torch::optim::AdamW opt(net->parameters(),
                           torch::optim::AdamWOptions(c.pretrain_lr).weight_decay(c.weight_decay));
   torch::nn::CrossEntropyLoss ce(torch::nn::CrossEntropyLossOptions().ignore_index(-1));
@@ -119,7 +121,7 @@ PretrainSummary pretrain(const capture::TrainConfig& c, const PretrainRun& run) 
   std::string log_lines;
   for (int epoch = 0; epoch < c.pretrain_epochs; ++epoch) {
     torch::manual_seed(c.seed * 1000003ULL + static_cast<uint64_t>(epoch));
-    const torch::Tensor order = torch::randperm(n, torch::kLong);
+    const torch::Tensor order = torch::randperm(n, torch::kLong).to(device);
     net->train();
     std::unique_ptr<Progress> progress;
     const int64_t steps = (n + batch - 1) / batch;

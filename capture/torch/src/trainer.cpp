@@ -38,21 +38,22 @@ struct Validation {
   double frames = 0;
 };
 
-// The window indices as a LibTorch index tensor.
-torch::Tensor index_tensor(const std::vector<size_t>& idx) {
+// The window indices as a LibTorch index tensor on device.
+torch::Tensor index_tensor(const std::vector<size_t>& idx, torch::Device device) {
   std::vector<int64_t> v(idx.begin(), idx.end());
-  return torch::tensor(v, torch::kLong);
+  return torch::tensor(v, torch::kLong).to(device);
 }
 
 // The fixed encoder's features (W, T, F) of every window of the cache (eval mode, no gradient).
-torch::Tensor encoded_windows(const CaptureNet& model, const capture::WindowCache& cache, int batch) {
+torch::Tensor encoded_windows(const CaptureNet& model, const capture::WindowCache& cache, int batch,
+                              torch::Device device) {
   torch::NoGradGuard no_grad;
   model.encoder()->eval();
   std::vector<torch::Tensor> parts;
   for (size_t b0 = 0; b0 < cache.size(); b0 += static_cast<size_t>(batch)) {
     std::vector<size_t> idx;
     for (size_t i = b0; i < std::min(cache.size(), b0 + static_cast<size_t>(batch)); ++i) idx.push_back(i);
-    parts.push_back(model.encode(tensors(cache.batch(idx)).points));
+    parts.push_back(model.encode(tensors(cache.batch(idx), device).points));
   }
   return torch::cat(parts, 0);
 }
@@ -62,7 +63,7 @@ torch::Tensor encoded_windows(const CaptureNet& model, const capture::WindowCach
 BmlicapOutput run_model(const CaptureNet& model, const BatchTensors& t, const torch::Tensor& features,
                         const std::vector<size_t>& idx) {
   if (!features.defined()) return model.forward(t.points);
-  return model.forward_features(features.index_select(0, index_tensor(idx)));
+  return model.forward_features(features.index_select(0, index_tensor(idx, features.device())));
 }
 
 // The windows idx, each turned about the sensor by its yaw of this epoch.
@@ -80,7 +81,8 @@ capture::Batch turned_batch(const capture::WindowCache& cache, const std::vector
 
 // Validation metrics over every real (not padded) frame of the cache.
 Validation validate(const CaptureNet& model, const bodies::TorchBody& body, const capture::WindowCache& cache,
-                    int batch, const torch::Tensor& mean_pose, const torch::Tensor& features) {
+                    int batch, const torch::Tensor& mean_pose, const torch::Tensor& features,
+                    torch::Device device) {
   torch::NoGradGuard no_grad;
   model.module().eval();
   Validation v;
@@ -88,10 +90,10 @@ Validation validate(const CaptureNet& model, const bodies::TorchBody& body, cons
   for (size_t b0 = 0; b0 < cache.size(); b0 += static_cast<size_t>(batch)) {
     std::vector<size_t> idx;
     for (size_t i = b0; i < std::min(cache.size(), b0 + static_cast<size_t>(batch)); ++i) idx.push_back(i);
-    const BatchTensors t = tensors(cache.batch(idx));
+    const BatchTensors t = tensors(cache.batch(idx), device);
     const BmlicapOutput out = run_model(model, t, features, idx);
     const int64_t bt = t.rotmats.size(0) * t.rotmats.size(1);
-    const auto zero = torch::zeros({bt, body.num_betas()});
+    const auto zero = torch::zeros({bt, body.num_betas()}, t.rotmats.options());
     const auto fk_pred = body.joints(out.rotmats.reshape({bt, 24, 3, 3}), zero);
     const auto fk_gt = body.joints(t.rotmats.reshape({bt, 24, 3, 3}), zero);
     const auto mask = t.frame_mask.reshape({-1});
@@ -209,6 +211,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   keep_freed_memory();
   ProcessGroup group(run.world_size, run.rank, run.master);
   const bool lead = run.rank == 0;
+  const torch::Device device = resolve_device(run.device);
   fs::create_directories(run.out);
 
   // Data: training windows (config stride) and non-overlapping validation windows, cached.
@@ -221,7 +224,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   co.dir = run.out / "cache";
   if (!lead) co.dir.clear();
   const capture::WindowCache train_cache(train_set, co), val_cache(val_set, co);
-  const torch::Tensor mean = mean_pose(train_cache);
+  const torch::Tensor mean = mean_pose(train_cache).to(device);
   const capture::LevelBuilder levels(train_set.options().levels);
   const size_t usable = train_cache.count_visible(c.min_visible);
   if (usable == 0)
@@ -231,13 +234,15 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
                "validation windows loaded in {:.1f} s",
                usable, train_cache.size() - usable, 100 * c.min_visible, val_cache.size(), seconds_since(t_load));
 
+  if (!device.is_cpu()) spdlog::info("train: on {}", device.str());
   // Model, loss, optimiser; rank 0's initial weights everywhere.
   torch::manual_seed(c.seed);
   const CaptureNet model(c);
   load_encoder(model, c);
   const bool fixed = fix_encoder(model, c);
+  model.module().to(device);
   const auto body_model = bodies::open_body();
-  auto body = std::make_shared<const bodies::TorchBody>(*body_model);
+  auto body = std::make_shared<const bodies::TorchBody>(*body_model, torch::kFloat32, device);
   const BmlicapLoss loss_fn(body, loss_options(c));
   std::vector<torch::Tensor> params;
   for (auto& p : model.module().parameters())
@@ -261,7 +266,7 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   int64_t step = 0;
   double best = std::numeric_limits<double>::infinity();
   if (run.resume && fs::exists(summary.last)) {
-    const CheckpointMeta meta = load_checkpoint(summary.last, model.module(), &opt, true);
+    const CheckpointMeta meta = load_checkpoint(summary.last, model.module(), &opt, true, device);
     const json m = json::parse(meta.json);
     start_epoch = static_cast<int>(meta.epoch);
     step = meta.step;
@@ -274,8 +279,8 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   torch::Tensor train_features, val_features;
   if (fixed) {
     const auto t_enc = std::chrono::steady_clock::now();
-    train_features = encoded_windows(model, train_cache, c.batch);
-    if (val_cache.size()) val_features = encoded_windows(model, val_cache, c.batch);
+    train_features = encoded_windows(model, train_cache, c.batch, device);
+    if (val_cache.size()) val_features = encoded_windows(model, val_cache, c.batch, device);
     spdlog::info("train: fixed encoder; features of {} windows computed in {:.1f} s",
                  train_cache.size() + val_cache.size(), seconds_since(t_enc));
   }
@@ -303,8 +308,8 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
       check_memory(run.out.string() + ": training epoch " + std::to_string(epoch + 1));
       const std::vector<size_t>& idx =
           batches[k * static_cast<size_t>(run.world_size) + static_cast<size_t>(run.rank)];
-      const BatchTensors t = tensors(c.augment_yaw ? turned_batch(train_cache, idx, levels, c.seed, epoch)
-                                                   : train_cache.batch(idx));
+      const BatchTensors t = tensors(
+          c.augment_yaw ? turned_batch(train_cache, idx, levels, c.seed, epoch) : train_cache.batch(idx), device);
       const double lr = learning_rate(c, step, total_steps);
       set_lr(opt, lr);
       const BmlicapOutput out = run_model(model, t, train_features, idx);
@@ -345,8 +350,9 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
     }
     if (progress) progress->finish();
     rec.step = step;
-    const Validation v = val_cache.size() ? validate(model, *body, val_cache, c.batch, mean, val_features)
-                                          : validate(model, *body, train_cache, c.batch, mean, train_features);
+    const Validation v = val_cache.size()
+                             ? validate(model, *body, val_cache, c.batch, mean, val_features, device)
+                             : validate(model, *body, train_cache, c.batch, mean, train_features, device);
     rec.val_mpjpe_mm = v.mpjpe_mm;
     rec.val_mpjpe_fk_mm = v.mpjpe_fk_mm;
     rec.val_pa_mpjpe_mm = v.pa_mpjpe_mm;

@@ -75,18 +75,19 @@ LossOptions loss_options(const capture::TrainConfig& c) {
   return l;
 }
 
-torch::Tensor to_tensor(const capture::FloatTensor& t) {
-  return torch::from_blob(const_cast<float*>(t.data.data()), t.shape, torch::kFloat).clone();
+torch::Tensor to_tensor(const capture::FloatTensor& t, torch::Device device) {
+  const auto host = torch::from_blob(const_cast<float*>(t.data.data()), t.shape, torch::kFloat);
+  return device.is_cpu() ? host.clone() : host.to(device);
 }
 
-BatchTensors tensors(const capture::Batch& b) {
+BatchTensors tensors(const capture::Batch& b, torch::Device device) {
   BatchTensors t;
-  t.points = to_tensor(b.points);
-  t.joints = to_tensor(b.joints);
-  t.rotmats = bodies::axis_angle_to_rotmat(to_tensor(b.poses));
-  t.betas = to_tensor(b.betas);
-  t.frame_mask = to_tensor(b.padded).neg().add(1.0);
-  for (const auto& l : b.targets) t.levels.push_back(to_tensor(l));
+  t.points = to_tensor(b.points, device);
+  t.joints = to_tensor(b.joints, device);
+  t.rotmats = bodies::axis_angle_to_rotmat(to_tensor(b.poses, device));
+  t.betas = to_tensor(b.betas, device);
+  t.frame_mask = to_tensor(b.padded, device).neg().add(1.0);
+  for (const auto& l : b.targets) t.levels.push_back(to_tensor(l, device));
   return t;
 }
 

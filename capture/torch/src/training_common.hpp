@@ -13,6 +13,8 @@
 
 namespace bml::capture_torch {
 
+// The device a run names (empty: default_device()), checked against this build and machine.
+torch::Device resolve_device(const std::string& name);
 double seconds_since(std::chrono::steady_clock::time_point t0);
 // The learning rate of step (0-based) of total: base, after a linear warm-up of warmup steps, times
 // the cosine decay to 0 over the total when schedule is "cosine" ("constant": no decay).
@@ -23,15 +25,15 @@ void set_lr(torch::optim::AdamW& opt, double lr);
 void clamp_centroids(PointNet2Options& options, int64_t points);
 BmlicapConfig model_config(const capture::TrainConfig& c);
 LossOptions loss_options(const capture::TrainConfig& c);
-// A copy of the buffer as a tensor.
-torch::Tensor to_tensor(const capture::FloatTensor& t);
+// A copy of the buffer as a tensor on device.
+torch::Tensor to_tensor(const capture::FloatTensor& t, torch::Device device = torch::kCPU);
 
 // One batch as tensors: inputs, ground truth and the per-frame evaluation mask (1 = real frame).
 struct BatchTensors {
   torch::Tensor points, joints, rotmats, betas, frame_mask;
   std::vector<torch::Tensor> levels;
 };
-BatchTensors tensors(const capture::Batch& b);
+BatchTensors tensors(const capture::Batch& b, torch::Device device = torch::kCPU);
 
 // Root-aligned (joint 0) per-joint distances (..., K) in metres.
 torch::Tensor root_aligned_errors(const torch::Tensor& pred, const torch::Tensor& gt);

@@ -1,6 +1,7 @@
 #pragma once
 // Checkpoints: a module's named parameters and buffers, optionally an optimizer's state, and a
 // metadata blob in one torch::serialize archive, written to a temp file and renamed into place.
+// Weights are stored as CPU tensors, so a checkpoint made on one device loads on any other.
 #include <torch/torch.h>
 
 #include <cstdint>
@@ -20,9 +21,11 @@ void save_checkpoint(const std::filesystem::path& path, const torch::nn::Module&
 
 // Copies the stored values into the module's existing tensors (shapes must match; with `strict`
 // the names must match exactly) and loads the optimizer state if both are present. InputError
-// names the file on any mismatch or unreadable archive.
+// names the file on any mismatch or unreadable archive. The optimizer state is placed on `device`,
+// which must be the device of the module's parameters.
 CheckpointMeta load_checkpoint(const std::filesystem::path& path, torch::nn::Module& module,
-                               torch::optim::Optimizer* optimizer = nullptr, bool strict = true);
+                               torch::optim::Optimizer* optimizer = nullptr, bool strict = true,
+                               torch::Device device = torch::kCPU);
 
 // The metadata alone.
 CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path);

@@ -7,7 +7,8 @@
 // distributed run, ranks r > 0 write only last.rank<r>.pt (their parameters, equal to rank 0's). A run
 // killed at any point and restarted with `resume` continues from the last finished epoch and
 // ends with the same parameters as an uninterrupted run (every random draw is keyed by the
-// seed and the epoch; thread count must stay the same).
+// seed and the epoch; thread count and device must stay the same). On the CPU a run is bit-for-bit
+// reproducible; on CUDA, LibTorch's kernels are not, and runs agree only to rounding.
 #include <bml/capture/train_config.hpp>
 #include <cstdint>
 #include <filesystem>
@@ -16,11 +17,21 @@
 
 namespace bml::capture_torch {
 
+// The device the networks run on: "cpu", "cuda" (CUDA device 0) or "cuda:N". A run's empty
+// device means the process default, "cpu" unless set_default_device changed it (bmlicap --device).
+// Both throw InputError for a malformed name or a device this LibTorch build or machine lacks.
+void check_device(const std::string& name);
+void set_default_device(const std::string& name);
+const std::string& default_device();
+// The LibTorch version and whether CUDA is usable, on one line.
+std::string torch_build_info();
+
 struct TrainRun {
   std::filesystem::path data;  // generated dataset
   std::filesystem::path out;   // checkpoints and logs
   bool resume = false;
   int threads = 1;     // LibTorch intra-op threads
+  std::string device;  // cpu | cuda | cuda:N; empty = default_device()
   int max_epochs = 0;  // stop after this many epochs of this call (0 = run to config.epochs)
   // Distributed data parallel over c10d Gloo: world_size processes, rank of this one, and the
   // rendezvous "host:port" of rank 0's store.
@@ -57,6 +68,7 @@ struct InferRun {
   std::filesystem::path out;         // one <sequence>.npz per sequence
   std::string split = "val";         // train | val | all
   int threads = 1;
+  std::string device;  // empty = default_device(); a checkpoint runs on any device
   int refine_steps = 0;  // 0 = the checkpoint's
   int stride = 0;        // frames between window starts; 0 = the checkpoint's infer_stride
   std::string blend;     // central | mean; empty = the checkpoint's infer_blend
@@ -80,6 +92,7 @@ struct PretrainRun {
   std::filesystem::path data;
   std::filesystem::path out;  // encoder.pt, pretrain.pt, pretrain_metrics.jsonl
   int threads = 1;
+  std::string device;  // empty = default_device()
   bool quiet = false;
 };
 
@@ -95,7 +108,9 @@ struct PretrainSummary {
 PretrainSummary pretrain(const capture::TrainConfig& config, const PretrainRun& run);
 
 // Inference throughput of the config's model (eval mode, random clouds of config.points points,
-// batches of config.batch windows): frames per second, timed for at least `min_seconds`.
-double inference_frames_per_second(const capture::TrainConfig& config, int threads, double min_seconds);
+// batches of config.batch windows): frames per second, timed for at least `min_seconds`, each
+// batch's output read back to the host.
+double inference_frames_per_second(const capture::TrainConfig& config, int threads, double min_seconds,
+                                   const std::string& device = {});
 
 }  // namespace bml::capture_torch
