@@ -46,6 +46,7 @@ bml_add_module(capture_torch
     torch/src/checkpoint.cpp
     torch/src/distributed.cpp
     torch/src/device.cpp
+    torch/src/mirror.cpp
     torch/src/training_common.cpp
     torch/src/trainer.cpp
     torch/src/inference.cpp

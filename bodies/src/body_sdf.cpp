@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "bml/bodies/skeleton.hpp"
+
 namespace bml::bodies::detail {
 namespace {
 
@@ -16,20 +18,7 @@ constexpr double kSuperellipse = 2.3;
 
 // The right-side part of a left-side part (identity for central parts).
 int mirror_part(int part) {
-  switch (part) {
-    case 1:
-    case 4:
-    case 7:
-    case 10:
-    case 13:
-    case 16:
-    case 18:
-    case 20:
-    case 22:
-      return part + 1;
-    default:
-      return part;
-  }
+  return kMirroredJoint[static_cast<size_t>(part)];
 }
 
 Vector3d mirror(const Vector3d& p) {

@@ -18,6 +18,8 @@ void validate(const TrainConfig& c) {
         "train.augment_yaw: a fixed encoder (train.freeze_encoder) sees each window's points once; turn one off");
   if (c.augment_yaw && c.canonical_azimuth)
     throw InputError("train.augment_yaw: canonical_azimuth turns every window to the same azimuth; turn one off");
+  if (c.augment_mirror && !c.canonical_azimuth)
+    throw InputError("train.augment_mirror: needs canonical_azimuth, which puts each window's mirror plane at y = 0");
   if (s.front() >= c.window)
     throw InputError("train.level_strides: stride " + std::to_string(s.front()) + " is not below the window of " +
                      std::to_string(c.window) + " frames");

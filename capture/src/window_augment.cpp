@@ -60,4 +60,9 @@ double augment_yaw(uint64_t seed, uint64_t epoch, uint64_t window) {
   return s.uniform(-M_PI, M_PI);
 }
 
+bool augment_mirror(uint64_t seed, uint64_t epoch, uint64_t window) {
+  Stream s = Stream(seed, window, "capture/augment_mirror").sub(epoch);
+  return s.uniform(0.0, 1.0) < 0.5;
+}
+
 }  // namespace bml::capture

@@ -64,6 +64,7 @@ struct InferOptions {
   int refine_steps = 0;
   int stride = 0;
   std::string blend;
+  std::string flip;
 };
 
 void infer(const InferOptions& o) {
@@ -76,6 +77,7 @@ void infer(const InferOptions& o) {
   run.refine_steps = o.refine_steps;
   run.stride = o.stride;
   run.blend = o.blend;
+  if (!o.flip.empty()) run.flip = o.flip == "on" ? 1 : 0;
   const ct::InferSummary s = ct::infer(run);
   std::printf("infer: %d sequences, %ld frames in %.2f s (%.1f frames/s) -> %s\n", s.sequences, s.frames,
               s.seconds, s.frames_per_second(), o.out.c_str());
@@ -132,6 +134,8 @@ void setup(CLI::App& app) {
       ->check(CLI::Range(0, 1024));
   inf->add_option("--blend", i->blend, "Frames in several windows: central or mean (default: the checkpoint's)")
       ->check(CLI::IsMember({"central", "mean"}));
+  inf->add_option("--flip", i->flip, "Flip test, on or off (default: the checkpoint's infer_flip)")
+      ->check(CLI::IsMember({"on", "off"}));
   inf->callback([i] { infer(*i); });
 
   auto p = std::make_shared<PretrainOptions>();

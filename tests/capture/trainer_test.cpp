@@ -164,6 +164,42 @@ TEST(Trainer, YawAugmentationIsSeededAndResumable) {
   EXPECT_THROW(train(both, run_in(scratch / "both")), InputError);
 }
 
+TEST(Trainer, MirrorAugmentationIsSeededAndResumable) {
+  const fs::path scratch = test::scratch_dir();
+  capture::TrainConfig c = small_config();
+  c.canonical_azimuth = true;
+  c.augment_mirror = true;
+  const TrainSummary a = train(c, run_in(scratch / "a"));
+  const TrainSummary b = train(c, run_in(scratch / "b"));
+  ASSERT_EQ(a.history.size(), 2u);
+  EXPECT_EQ(a.history[1].loss, b.history[1].loss);
+  expect_same_weights(scratch / "a" / "last.pt", scratch / "b" / "last.pt");
+  capture::TrainConfig unmirrored = c;
+  unmirrored.augment_mirror = false;
+  EXPECT_NE(a.history[0].loss, train(unmirrored, run_in(scratch / "plain")).history[0].loss);
+  TrainRun first = run_in(scratch / "split");
+  first.max_epochs = 1;
+  train(c, first);
+  TrainRun rest = run_in(scratch / "split");
+  rest.resume = true;
+  train(c, rest);
+  expect_same_weights(scratch / "a" / "last.pt", scratch / "split" / "last.pt");
+  // A fixed encoder: the mirrored windows' features are computed once, beside the originals'.
+  auto encoder = BmlicapModel(BmlicapConfig::tiny())->encoder();
+  save_checkpoint(scratch / "encoder.pt", *encoder, nullptr, CheckpointMeta{});
+  capture::TrainConfig fixed = c;
+  fixed.freeze_encoder = true;
+  fixed.encoder.resolved = scratch / "encoder.pt";
+  fixed.encoder.text = fixed.encoder.resolved.string();
+  const TrainSummary fa = train(fixed, run_in(scratch / "fa")), fb = train(fixed, run_in(scratch / "fb"));
+  EXPECT_TRUE(std::isfinite(fa.history[1].loss));
+  EXPECT_EQ(fa.history[1].loss, fb.history[1].loss);
+  // The mirror plane is y = 0 only in the canonical frame.
+  capture::TrainConfig turning = c;
+  turning.canonical_azimuth = false;
+  EXPECT_THROW(train(turning, run_in(scratch / "turning")), InputError);
+}
+
 // `bmlicap train` as a child process: SIGKILL once the first epoch's checkpoint is written,
 // then --resume; it ends with the parameters of an uninterrupted run.
 TEST(Trainer, KilledTrainingResumesToTheSameParameters) {
@@ -233,6 +269,23 @@ TEST(Trainer, InferWritesSmplConventionPredictions) {
   for (size_t f = 0; f < 24; ++f)
     for (const auto& [pa, ch] : {std::pair<size_t, size_t>{1, 4}, {4, 7}, {16, 18}, {18, 20}})
       EXPECT_NEAR(bone(fkm, f, pa, ch), bone(fk, f, pa, ch), 1e-4) << "frame " << f << " joint " << ch;
+
+  // The flip test (each window also mirrored about the plane through the sensor and the subject):
+  // other joints, the same sensor-frame neighbourhood, and rotations that keep the bones.
+  r.stride = 0;
+  r.blend = "central";
+  r.flip = 1;
+  r.out = scratch / "pred_flip";
+  EXPECT_EQ(infer(r).frames, 5 * 24);
+  const npy::Archive fl = npy::load_npz(r.out / "seq_000000.npz");
+  const auto jf = fl.at("joints").as_double(), fkf = fl.at("joints_fk").as_double();
+  double flipped = 0;
+  for (size_t i = 0; i < j.size(); ++i) flipped = std::max(flipped, std::abs(jf[i] - j[i]));
+  EXPECT_GT(flipped, 1e-4);
+  EXPECT_LT(flipped, 0.5);
+  for (size_t f = 0; f < 24; ++f)
+    for (const auto& [pa, ch] : {std::pair<size_t, size_t>{1, 4}, {4, 7}, {16, 18}, {18, 20}})
+      EXPECT_NEAR(bone(fkf, f, pa, ch), bone(fk, f, pa, ch), 1e-4) << "frame " << f << " joint " << ch;
 }
 
 // canonical_azimuth (pre-training, training and inference) with span features: the predictions

@@ -138,5 +138,17 @@ TEST(WindowAugment, YawIsAPureFunctionOfSeedEpochAndWindow) {
   EXPECT_NEAR(sum / 2000, 0.0, 0.15);
 }
 
+TEST(WindowAugment, MirrorIsAPureFunctionOfSeedEpochAndWindowAndHalfTheTime) {
+  int mirrored = 0, changed = 0;
+  for (uint64_t w = 0; w < 2000; ++w) {
+    ASSERT_EQ(augment_mirror(7, 2, w), augment_mirror(7, 2, w));
+    mirrored += augment_mirror(7, 2, w) ? 1 : 0;
+    changed += augment_mirror(7, 2, w) != augment_mirror(7, 3, w) ? 1 : 0;
+  }
+  EXPECT_NEAR(mirrored, 1000, 100);
+  // Another epoch draws afresh: about half the windows change side.
+  EXPECT_NEAR(changed, 1000, 100);
+}
+
 }  // namespace
 }  // namespace bml::capture

@@ -20,6 +20,7 @@
 #include "bml/capture_torch/checkpoint.hpp"
 #include "bml/capture_torch/stgcn.hpp"
 #include "bml/capture_torch/trainer.hpp"
+#include "bml/capture_torch/mirror.hpp"
 #include "capture_net.hpp"
 #include "training_common.hpp"
 
@@ -54,6 +55,7 @@ InferSummary infer(const InferRun& run) {
   if (run.refine_steps > 0) c.refine_steps = run.refine_steps;
   if (run.stride > 0) c.infer_stride = run.stride;
   if (!run.blend.empty()) c.infer_blend = run.blend;
+  if (run.flip >= 0) c.infer_flip = run.flip == 1;
   if (c.infer_blend != "central" && c.infer_blend != "mean")
     throw InputError("infer: blend must be central or mean, not '" + c.infer_blend + "'");
   const CaptureNet model(c);
@@ -91,10 +93,23 @@ InferSummary infer(const InferRun& run) {
       for (size_t i = w0; i < std::min(windows.size(), w0 + static_cast<size_t>(batch)); ++i)
         idx.push_back(i);
       const capture::Batch b = capture::assemble_batch(windows, idx);
-      const BmlicapOutput out = model.forward(to_tensor(b.points, device));
+      const torch::Tensor points = to_tensor(b.points, device);
+      const BmlicapOutput out = model.forward(points);
       // The blending runs on the host.
-      const torch::Tensor rots = out.rotmats.to(torch::kCPU, torch::kDouble).contiguous();
-      const torch::Tensor joints_out = out.joints.to(torch::kCPU, torch::kFloat).contiguous();
+      torch::Tensor rots = out.rotmats.to(torch::kCPU, torch::kDouble);
+      torch::Tensor joints_out = out.joints.to(torch::kCPU, torch::kFloat);
+      // The flip test: the mirrored window's prediction, mirrored back, joins the window's own.
+      // Rotations are summed here and projected onto SO(3) after blending.
+      if (c.infer_flip) {
+        std::vector<const capture::Window*> picked;
+        for (size_t i : idx) picked.push_back(&windows[i]);
+        const torch::Tensor reflections = frame_reflections(picked);
+        const BmlicapOutput m = model.forward(mirror_points(points, reflections.to(device)));
+        joints_out = 0.5 * (joints_out + mirror_joints(m.joints.to(torch::kCPU, torch::kFloat), reflections));
+        rots = rots + mirror_rotmats(m.rotmats.to(torch::kCPU, torch::kDouble), reflections);
+      }
+      rots = rots.contiguous();
+      joints_out = joints_out.contiguous();
       const auto r_acc = rots.accessor<double, 5>();
       for (size_t k = 0; k < idx.size(); ++k) {
         const capture::Window& w = windows[idx[k]];

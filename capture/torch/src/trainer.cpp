@@ -24,6 +24,7 @@
 #include "capture_net.hpp"
 #include "bml/capture_torch/distributed.hpp"
 #include "bml/capture_torch/loss.hpp"
+#include "bml/capture_torch/mirror.hpp"
 #include "bml/capture_torch/stgcn.hpp"
 #include "training_common.hpp"
 
@@ -44,16 +45,26 @@ torch::Tensor index_tensor(const std::vector<size_t>& idx, torch::Device device)
   return torch::tensor(v, torch::kLong).to(device);
 }
 
-// The fixed encoder's features (W, T, F) of every window of the cache (eval mode, no gradient).
+// The reflections (B, T, 3, 3) of the cache's windows idx (mirror.hpp).
+torch::Tensor reflections_of(const capture::WindowCache& cache, const std::vector<size_t>& idx) {
+  std::vector<const capture::Window*> picked;
+  for (size_t i : idx) picked.push_back(&cache.windows()[i]);
+  return frame_reflections(picked);
+}
+
+// The fixed encoder's features (W, T, F) of every window of the cache, or of its mirror image
+// (eval mode, no gradient).
 torch::Tensor encoded_windows(const CaptureNet& model, const capture::WindowCache& cache, int batch,
-                              torch::Device device) {
+                              torch::Device device, bool mirrored = false) {
   torch::NoGradGuard no_grad;
   model.encoder()->eval();
   std::vector<torch::Tensor> parts;
   for (size_t b0 = 0; b0 < cache.size(); b0 += static_cast<size_t>(batch)) {
     std::vector<size_t> idx;
     for (size_t i = b0; i < std::min(cache.size(), b0 + static_cast<size_t>(batch)); ++i) idx.push_back(i);
-    parts.push_back(model.encode(tensors(cache.batch(idx), device).points));
+    torch::Tensor points = tensors(cache.batch(idx), device).points;
+    if (mirrored) points = mirror_points(points, reflections_of(cache, idx).to(device));
+    parts.push_back(model.encode(points));
   }
   return torch::cat(parts, 0);
 }
@@ -64,6 +75,22 @@ BmlicapOutput run_model(const CaptureNet& model, const BatchTensors& t, const to
                         const std::vector<size_t>& idx) {
   if (!features.defined()) return model.forward(t.points);
   return model.forward_features(features.index_select(0, index_tensor(idx, features.device())));
+}
+
+// The windows of the batch whose flag is set replaced by their mirror images: inputs and targets.
+void mirror_flagged(BatchTensors& t, const std::vector<uint8_t>& flags, const torch::Tensor& reflections) {
+  std::vector<int64_t> f(flags.begin(), flags.end());
+  const auto flagged = torch::tensor(f, torch::kLong).to(t.points.device()).gt(0);
+  const auto pick = [&](const torch::Tensor& mirrored, const torch::Tensor& x) {
+    std::vector<int64_t> shape(static_cast<size_t>(x.dim()), 1);
+    shape[0] = x.size(0);
+    return torch::where(flagged.view(shape), mirrored, x);
+  };
+  const auto s = reflections.to(t.points.device());
+  t.points = pick(mirror_points(t.points, s), t.points);
+  t.joints = pick(mirror_joints(t.joints, s), t.joints);
+  t.rotmats = pick(mirror_rotmats(t.rotmats, s), t.rotmats);
+  for (auto& l : t.levels) l = pick(mirror_levels(l, s), l);
 }
 
 // The windows idx, each turned about the sensor by its yaw of this epoch.
@@ -280,9 +307,12 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
   if (fixed) {
     const auto t_enc = std::chrono::steady_clock::now();
     train_features = encoded_windows(model, train_cache, c.batch, device);
+    // Mirrored windows' features follow the originals': window i mirrored is row W + i.
+    if (c.augment_mirror)
+      train_features = torch::cat({train_features, encoded_windows(model, train_cache, c.batch, device, true)}, 0);
     if (val_cache.size()) val_features = encoded_windows(model, val_cache, c.batch, device);
     spdlog::info("train: fixed encoder; features of {} windows computed in {:.1f} s",
-                 train_cache.size() + val_cache.size(), seconds_since(t_enc));
+                 train_features.size(0) + (val_features.defined() ? val_features.size(0) : 0), seconds_since(t_enc));
   }
 
   // Batches per epoch, equal on every rank.
@@ -308,11 +338,21 @@ TrainSummary train(const capture::TrainConfig& c, const TrainRun& run) {
       check_memory(run.out.string() + ": training epoch " + std::to_string(epoch + 1));
       const std::vector<size_t>& idx =
           batches[k * static_cast<size_t>(run.world_size) + static_cast<size_t>(run.rank)];
-      const BatchTensors t = tensors(
+      BatchTensors t = tensors(
           c.augment_yaw ? turned_batch(train_cache, idx, levels, c.seed, epoch) : train_cache.batch(idx), device);
+      // Half the windows mirrored, drawn per window and epoch.
+      std::vector<size_t> feature_rows = idx;
+      if (c.augment_mirror) {
+        std::vector<uint8_t> flags(idx.size());
+        for (size_t w = 0; w < idx.size(); ++w) {
+          flags[w] = capture::augment_mirror(c.seed, static_cast<uint64_t>(epoch), idx[w]) ? 1 : 0;
+          if (flags[w]) feature_rows[w] += train_cache.size();
+        }
+        mirror_flagged(t, flags, reflections_of(train_cache, idx));
+      }
       const double lr = learning_rate(c, step, total_steps);
       set_lr(opt, lr);
-      const BmlicapOutput out = run_model(model, t, train_features, idx);
+      const BmlicapOutput out = run_model(model, t, train_features, feature_rows);
       LossTargets target;
       target.levels = t.levels;
       target.rotmats = t.rotmats;

@@ -20,6 +20,10 @@ inline constexpr std::array<std::string_view, kNumJoints> kJointNames = {
     "neck",       "left_collar", "right_collar", "head",        "left_shoulder", "right_shoulder",
     "left_elbow", "right_elbow", "left_wrist",   "right_wrist", "left_hand",     "right_hand"};
 
+// The joint on the other side of the body, left <-> right (central joints map to themselves).
+inline constexpr std::array<int, kNumJoints> kMirroredJoint = {0,  2,  1,  3,  5,  4,  6,  8,  7,  9,  11, 10,
+                                                               12, 14, 13, 15, 17, 16, 19, 18, 21, 20, 23, 22};
+
 // Index of a joint name in SMPL order, or -1.
 constexpr int joint_index(std::string_view name) {
   for (int i = 0; i < kNumJoints; ++i)

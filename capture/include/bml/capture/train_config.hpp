@@ -38,8 +38,10 @@ struct TrainConfig {
   double min_visible = 0.5;
   bool augment_yaw = false;
   bool canonical_azimuth = false;
+  bool augment_mirror = false;
   int infer_stride = 8;
   std::string infer_blend = "central";
+  bool infer_flip = false;
 
   // Optimisation.
   int epochs = 30;
@@ -120,11 +122,18 @@ struct TrainConfig {
             cfg::doc("turn every frame about the sensor's vertical axis so that the subject lies on its +X axis "
                      "(the network sees each subject from the same side; predictions are turned back); "
                      "pre-training turns its frames alike"));
+    v.field("augment_mirror", augment_mirror,
+            cfg::doc("mirror each training window left-right with probability 1/2 per epoch, about the vertical "
+                     "plane through the sensor and the subject (points, joints, rotations and targets; needs "
+                     "canonical_azimuth, where that plane is one per window)"));
     v.field("infer_stride", infer_stride, cfg::doc("frames between inference window starts").range(1, 1024));
     v.field("infer_blend", infer_blend,
             cfg::doc("a frame in several inference windows takes the prediction of the one where it is most "
                      "central, or the mean of all, weighted by centrality (rotations: their chordal mean)")
                 .one_of({"central", "mean"}));
+    v.field("infer_flip", infer_flip,
+            cfg::doc("flip test: also predict each window mirrored left-right about the vertical plane through "
+                     "the sensor and the subject, mirror that back and average it in (twice the inference cost)"));
     v.field("epochs", epochs, cfg::doc("training epochs").range(1, 100000));
     v.field("batch", batch, cfg::doc("windows per batch (per process)").range(1, 4096));
     v.field("lr", lr, cfg::doc("AdamW learning rate").range(1e-8, 1));

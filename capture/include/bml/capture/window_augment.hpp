@@ -19,5 +19,8 @@ Window turned_about_sensor(const Window& window, double yaw, const LevelBuilder&
 // The yaw of window `window` in epoch `epoch`: uniform in [-pi, pi), a pure function of
 // (seed, epoch, window).
 double augment_yaw(uint64_t seed, uint64_t epoch, uint64_t window);
+// Whether window `window` is mirrored in epoch `epoch` (probability 1/2), a pure function of
+// (seed, epoch, window).
+bool augment_mirror(uint64_t seed, uint64_t epoch, uint64_t window);
 
 }  // namespace bml::capture

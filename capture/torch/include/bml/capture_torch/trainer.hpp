@@ -72,6 +72,7 @@ struct InferRun {
   int refine_steps = 0;  // 0 = the checkpoint's
   int stride = 0;        // frames between window starts; 0 = the checkpoint's infer_stride
   std::string blend;     // central | mean; empty = the checkpoint's infer_blend
+  int flip = -1;         // 1 on, 0 off, -1 the checkpoint's infer_flip
 };
 
 struct InferSummary {
@@ -83,8 +84,9 @@ struct InferSummary {
 
 // Sliding windows (config.infer_stride) over every sequence of the split; each frame takes the
 // prediction of the window where it sits most centrally (infer_blend central) or the mean of all
-// its windows' weighted by centrality, rotations by their chordal mean (mean). Writes, per sequence, npz arrays in the
-// SMPL convention: poses (F, 72) axis-angle (body frame of the dataset), trans (F, 3), betas
+// its windows' weighted by centrality, rotations by their chordal mean (mean). With infer_flip each
+// window's prediction is the mean of its own and its mirror image's, mirrored back. Writes, per
+// sequence, npz arrays in the SMPL convention: poses (F, 72) axis-angle (body frame of the dataset), trans (F, 3), betas
 // (zero), joints (F, 24, 3) sensor frame, joints_fk (F, 24, 3) sensor frame, fps, frames.
 InferSummary infer(const InferRun& run);
 
