@@ -90,6 +90,16 @@ void expect_best_is_lowest(const fs::path& out, const TrainSummary& s, double Ep
   EXPECT_EQ(load_checkpoint(out / "best.pt", *m).epoch, lowest->epoch);
 }
 
+// Training stopped after one epoch, as after a kill between epochs, then resumed to the end.
+TrainSummary train_in_two_calls(const capture::TrainConfig& c, const fs::path& out) {
+  TrainRun first = run_in(out);
+  first.max_epochs = 1;
+  EXPECT_EQ(train(c, first).history.size(), 1u);
+  TrainRun rest = run_in(out);
+  rest.resume = true;
+  return train(c, rest);
+}
+
 TEST(Trainer, WritesCheckpointsAndMetricsAndLearns) {
   const fs::path out = test::scratch_dir() / "run";
   capture::TrainConfig c = small_config();
@@ -124,13 +134,7 @@ TEST(Trainer, ResumeEndsWithTheParametersOfAnUninterruptedRun) {
   const fs::path whole = scratch / "whole", split = scratch / "split";
   const capture::TrainConfig c = small_config();
   train(c, run_in(whole));
-  // Stop after one epoch, as after a kill between epochs, then resume.
-  TrainRun first = run_in(split);
-  first.max_epochs = 1;
-  ASSERT_EQ(train(c, first).history.size(), 1u);
-  TrainRun rest = run_in(split);
-  rest.resume = true;
-  const TrainSummary s = train(c, rest);
+  const TrainSummary s = train_in_two_calls(c, split);
   ASSERT_EQ(s.history.size(), 2u);
   expect_same_weights(whole / "last.pt", split / "last.pt");
 }
@@ -149,12 +153,7 @@ TEST(Trainer, YawAugmentationIsSeededAndResumable) {
   expect_same_weights(scratch / "a" / "last.pt", scratch / "b" / "last.pt");
   const TrainSummary plain = train(small_config(), run_in(scratch / "plain"));
   EXPECT_NE(a.history[0].loss, plain.history[0].loss);
-  TrainRun first = run_in(scratch / "split");
-  first.max_epochs = 1;
-  train(c, first);
-  TrainRun rest = run_in(scratch / "split");
-  rest.resume = true;
-  train(c, rest);
+  train_in_two_calls(c, scratch / "split");
   expect_same_weights(scratch / "a" / "last.pt", scratch / "split" / "last.pt");
   // A fixed encoder computes its features once: no turned windows with it.
   capture::TrainConfig both = c;
@@ -177,12 +176,7 @@ TEST(Trainer, MirrorAugmentationIsSeededAndResumable) {
   capture::TrainConfig unmirrored = c;
   unmirrored.augment_mirror = false;
   EXPECT_NE(a.history[0].loss, train(unmirrored, run_in(scratch / "plain")).history[0].loss);
-  TrainRun first = run_in(scratch / "split");
-  first.max_epochs = 1;
-  train(c, first);
-  TrainRun rest = run_in(scratch / "split");
-  rest.resume = true;
-  train(c, rest);
+  train_in_two_calls(c, scratch / "split");
   expect_same_weights(scratch / "a" / "last.pt", scratch / "split" / "last.pt");
   // A fixed encoder: the mirrored windows' features are computed once, beside the originals'.
   auto encoder = BmlicapModel(BmlicapConfig::tiny())->encoder();
