@@ -152,18 +152,16 @@ struct TrainConfig {
     v.field("w_fk", w_fk, cfg::doc("weight of L_FK").range(0, 1e6));
     v.field("theta_loss", theta_loss, cfg::doc("L_theta on").one_of({"rotmat", "axis_angle"}));
     v.field("betas", betas, cfg::doc("shape used for FK in the loss").one_of({"zero", "gt"}));
+    // The three loss terms' norms: squared or euclidean.
+    const auto norm = [](const char* text) { return cfg::doc(text).one_of({"squared", "euclidean"}); };
     v.field("fk_loss", fk_loss,
-            cfg::doc("L_FK per joint: squared (the paper's squared distance) or euclidean (the distance, as "
-                     "MPJPE scores: it commits to the likelier of two poses the points cannot tell apart)")
-                .one_of({"squared", "euclidean"}));
+            norm("L_FK per joint: squared (the paper's squared distance) or euclidean (the distance, as MPJPE "
+                 "scores: it commits to the likelier of two poses the points cannot tell apart)"));
     v.field("motion_loss", motion_loss,
-            cfg::doc("L_M per anchor and handle (the joint term for the baselines): squared or euclidean, as "
-                     "fk_loss")
-                .one_of({"squared", "euclidean"}));
+            norm("L_M per anchor and handle (the joint term for the baselines): squared or euclidean, as fk_loss"));
     v.field("theta_norm", theta_norm,
-            cfg::doc("L_theta per joint: the squared difference of its matrices (or axis-angles) or its "
-                     "distance, as fk_loss")
-                .one_of({"squared", "euclidean"}));
+            norm("L_theta per joint: the squared difference of its matrices (or axis-angles) or its distance, "
+                 "as fk_loss"));
     v.field("mask_end_handles", mask_end_handles, cfg::doc("drop unused end handles from L_M"));
     v.field("motion_loss_on", motion_loss_on,
             cfg::doc("levels L_M supervises: the aggregated M'_l (whose finest anchors are the joints) or "
